@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled because Debian's VTK (pulled in by PCL) configures MPI for C.
+project(tricam VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(TRICAM_BUILD_TESTS "Build the unit tests" ON)
+option(TRICAM_BUILD_BENCHMARKS "Build tricam-bench" ON)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
+
+add_compile_options(-Wall -Wextra)
+
+set(TRICAM_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_subdirectory(filters)   # the occlusion kernel (no dependencies) and the PCL filters
+add_subdirectory(grabber)   # camera/rig model, mapping, fusion, point types
+add_subdirectory(filters/pcl)
+add_subdirectory(tools)
+if(TRICAM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(TRICAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+# ---- install and export: find_package(tricam) gives tricam::occlusion, tricam::core, tricam::pcl, tricam::filters
+install(DIRECTORY grabber/include/tricam filters/include/tricam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT tricamTargets NAMESPACE tricam:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricam)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/tricamConfig.cmake.in ${CMAKE_BINARY_DIR}/tricamConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricam)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/tricamConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/tricamConfig.cmake ${CMAKE_BINARY_DIR}/tricamConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricam)

@@ -1,0 +1,16 @@
+# Camera and rig model, mapping, visibility and fusion on plain buffers.
+add_library(tricam_core src/camera.cpp src/rig.cpp src/mapping.cpp src/visibility.cpp src/fusion.cpp)
+add_library(tricam::core ALIAS tricam_core)
+set_target_properties(tricam_core PROPERTIES EXPORT_NAME core)
+target_include_directories(tricam_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tricam_core PUBLIC tricam_occlusion PRIVATE opencv_core)
+
+# PCL-facing: the registered point type and organized cloud builders.
+add_library(tricam_pcl src/cloud.cpp)
+add_library(tricam::pcl ALIAS tricam_pcl)
+set_target_properties(tricam_pcl PROPERTIES EXPORT_NAME pcl)
+target_link_libraries(tricam_pcl PUBLIC tricam_core pcl_common)
+
+install(TARGETS tricam_core tricam_pcl EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

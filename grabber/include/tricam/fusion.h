@@ -1,0 +1,84 @@
+// tricam — the fused pipeline on plain buffers: map every ToF point into every colour camera, detect
+// occlusion per camera with the shared kernel, and colour each point from a camera that sees it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <tricam/mapping.h>
+#include <tricam/occlusion.h>
+#include <tricam/rig.h>
+#include <tricam/visibility.h>
+
+namespace tricam {
+
+/** \brief Which camera colours a point that several cameras see.
+ * - kPrimary: the first camera in `FusionOptions::priority` (default: rig order) that sees the point.
+ * - kMostDirect: the camera that views the surface most nearly along its normal (largest |cos| between
+ *   the normal, estimated from the organized neighbours, and the ray to the camera centre); falls back to
+ *   kPrimary where no normal can be estimated. */
+enum class CompensationPolicy { kPrimary, kMostDirect };
+CompensationPolicy parseCompensationPolicy(const std::string& name);
+const char* toString(CompensationPolicy p);
+
+struct FusionOptions {
+  OcclusionParams occlusion;
+  CompensationPolicy policy = CompensationPolicy::kPrimary;
+  /// Camera indices in priority order for kPrimary (empty = rig order). Cameras not listed are not used.
+  std::vector<int> priority;
+  /// Per-camera switch (empty = all used).
+  std::vector<bool> use_camera;
+  /// false: no compensation — a point occluded in its primary camera gets no colour (paper case 2).
+  bool compensate = true;
+};
+
+/** \brief Per-frame output, one entry per ToF pixel. Allocated once (Fuser::allocate) and reused. */
+struct FusedFrame {
+  std::vector<std::uint32_t> rgba;     ///< 0xAARRGGBB; alpha 255 = valid colour, 0 = none (rgb 0)
+  std::vector<std::uint8_t> visible;   ///< bit c set: camera c sees the point
+  std::vector<std::uint8_t> occluded;  ///< bit c set: camera c would see it but a nearer surface hides it
+  std::vector<std::uint8_t> source;    ///< 0 = no colour, c + 1 = coloured by camera c
+};
+
+/** \brief The fusion pipeline for one rig: everything that depends only on the calibration is built in the
+ * constructor (projectors, scan plans, ray table, workspaces); fuse() allocates nothing. Not thread-safe:
+ * one Fuser per thread. At most 8 colour cameras (bit masks are 8 bits). */
+class Fuser {
+ public:
+  Fuser(const Rig& rig, const FusionOptions& options = {});
+
+  const Rig& rig() const { return rig_; }
+  const FusionOptions& options() const { return options_; }
+  void setOptions(const FusionOptions& options);
+  std::size_t size() const { return n_; }
+  const CameraVisibility& camera(int c) const { return cams_[c]; }
+
+  /// Sizes `out` for this rig (once; the vectors are reused across frames).
+  void allocate(FusedFrame& out) const;
+
+  /** \brief Checks that the frame sizes match the calibration. Throws ConfigError naming the camera and
+   * the expected size. images[c] with data == nullptr marks camera c as absent for this frame. */
+  void checkInputs(const XyzView& xyz, const std::vector<ImageView>& images) const;
+
+  /** \brief Fuses one frame. `xyz` is the organized ToF cloud in the ToF frame (tof.width × tof.height),
+   * `images[c]` the image of colour camera c. Call checkInputs once per configuration (the grabber does
+   * it when it starts); fuse() re-checks only cheap invariants. */
+  void fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out);
+
+  /// Distance image → xyz through the per-pixel ray table (planar buffers of size()).
+  void distanceToXyz(const float* distance, float* x, float* y, float* z) const { rays_.toXyz(distance, x, y, z); }
+
+ private:
+  void computeNormals(const XyzView& xyz);
+
+  Rig rig_;
+  FusionOptions options_;
+  std::size_t n_ = 0;
+  std::vector<CameraVisibility> cams_;
+  std::vector<int> order_;
+  RayTable rays_;
+  std::vector<float> nx_, ny_, nz_;
+};
+
+}  // namespace tricam

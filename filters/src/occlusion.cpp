@@ -31,6 +31,9 @@ void validate(const OcclusionParams& p) {
   if (!std::isfinite(p.alpha) || p.alpha < 0.0f) bad("alpha must be finite and >= 0");
   if (p.method == OcclusionMethod::kPaper && p.alpha > 1.0f) bad("paper mode takes alpha in [0, 1]");
   if (p.dilation < 0) bad("dilation must be >= 0");
+  if (!std::isfinite(p.margin) || p.margin < 0.0f) bad("margin must be finite and >= 0");
+  if (!std::isfinite(p.min_parallax) || p.min_parallax < 0.0f) bad("min_parallax must be finite and >= 0");
+  if (!std::isfinite(p.connect) || p.connect <= 0.0f) bad("connect must be finite and > 0");
   if (!std::isfinite(p.tolerance) || p.tolerance < 0.0f) bad("tolerance must be finite and >= 0");
   if (!std::isfinite(p.outlier_guard) || p.outlier_guard < 0.0f) bad("outlier_guard must be finite and >= 0");
   if (!std::isfinite(p.zbuffer_tolerance) || p.zbuffer_tolerance < 0.0f) bad("zbuffer_tolerance must be >= 0");
@@ -69,23 +72,49 @@ void paperLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_
   }
 }
 
-// Running-maximum scan: invalid points are skipped (they neither end nor start a run), isolated near
-// outliers cannot raise the maximum, and each run is widened by `dilation + round(alpha * k)` points at its
-// far end.
+// The improved scan. Visible points build "segments": runs of consecutive points whose key advances by at
+// most `connect` footprints, i.e. pieces of one surface, each covering an interval of the key axis (the
+// colour camera's image line) and carrying its parallax offset (key − footprint · position, which grows as
+// the surface nears the camera). A later point is occluded when its key falls inside a segment's interval
+// (widened by `margin` footprints: a pixel covers half a pixel either side of its centre) and that segment's
+// surface is nearer by more than `min_parallax` colour pixels. Unlike a running maximum this lets a thin
+// occluder (a pole, a chair leg) hide only what is really behind it. Invalid points are skipped; isolated
+// near outliers are not used as occluders; each occluded run is widened at its far end by
+// `dilation + round(α·k)` points.
 void improvedLine(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
-                  std::ptrdiff_t stride, int n, const OcclusionParams& p) {
-  const float neg_inf = -std::numeric_limits<float>::infinity();
-  float running_max = neg_inf;
-  int run = 0;      // points in the current run
-  int pending = 0;  // far-end points still to mark
+                  std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+  constexpr int kMaxSegments = 32;
+  struct Segment {
+    float lo, hi, offset;
+  };
+  Segment seg[kMaxSegments];
+  int nseg = 0;
+  const float m = p.quantize ? 0.5f : p.margin * footprint;
+  const float join = p.connect * footprint;
+  float prev = 0.0f;
+  bool connected = false;  // may the next visible point extend the newest segment?
+  int run = 0;             // points in the current occluded run
+  int pending = 0;         // far-end points still to mark
   const bool guard = p.outlier_guard > 0.0f && depth != nullptr;
   for (int i = 0; i < n; ++i) {
     const std::ptrdiff_t idx = start + i * stride;
-    const float k = sign * key[idx];
-    if (!std::isfinite(k)) continue;
-    if (k < running_max - p.tolerance) {
+    const float raw = sign * key[idx];
+    if (!std::isfinite(raw)) continue;
+    // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
+    const float k = p.quantize ? sign * std::floor(key[idx] + 0.5f) : raw;
+    const float par = raw - footprint * static_cast<float>(i);
+    bool hidden = false;
+    for (int s = nseg - 1; s >= 0; --s) {
+      const Segment& g = seg[s];
+      if (k > g.lo - m && k < g.hi + m && g.offset - par > p.min_parallax) {
+        hidden = true;
+        break;
+      }
+    }
+    if (hidden) {
       markOccluded(status[idx]);
       ++run;
+      connected = false;
       continue;
     }
     if (run > 0) {
@@ -98,39 +127,52 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
     }
     if (guard && i > 0 && i + 1 < n) {
       const float d = depth[idx];
-      const float dp = depth[idx - stride];
-      const float dn = depth[idx + stride];
       // NaN neighbours make both comparisons false: such a point is not called isolated.
-      if (d < dp * (1.0f - p.outlier_guard) && d < dn * (1.0f - p.outlier_guard)) continue;
+      if (d < depth[idx - stride] * (1.0f - p.outlier_guard) && d < depth[idx + stride] * (1.0f - p.outlier_guard))
+        continue;
     }
-    running_max = std::max(running_max, k);
+    if (connected && k >= prev - p.tolerance && k - prev <= join) {
+      Segment& g = seg[nseg - 1];
+      g.lo = std::min(g.lo, k);
+      g.hi = std::max(g.hi, k);
+      g.offset = std::max(g.offset, par);
+    } else {
+      if (nseg == kMaxSegments) {  // forget the oldest surface piece
+        std::copy(seg + 1, seg + kMaxSegments, seg);
+        --nseg;
+      }
+      seg[nseg++] = {k, k, par};
+    }
+    prev = k;
+    connected = true;
   }
 }
 
 }  // namespace
 
 void detectOcclusionLine(const float* key, float sign, const float* depth, std::uint8_t* status,
-                         std::ptrdiff_t start, std::ptrdiff_t stride, int n, const OcclusionParams& p) {
+                         std::ptrdiff_t start, std::ptrdiff_t stride, int n, const OcclusionParams& p,
+                         float footprint) {
   switch (p.method) {
     case OcclusionMethod::kPaper: paperLine(key, sign, status, start, stride, n, p.alpha); break;
-    case OcclusionMethod::kImproved: improvedLine(key, sign, depth, status, start, stride, n, p); break;
+    case OcclusionMethod::kImproved: improvedLine(key, sign, depth, status, start, stride, n, p, footprint); break;
     default: break;  // none; z-buffer is not a scan-line method
   }
 }
 
 void detectOcclusionScan(const float* u, const float* v, const float* depth, std::uint8_t* status, int width,
-                         int height, const ScanPlan& plan, const OcclusionParams& p) {
+                         int height, const ScanPlan& plan, const OcclusionParams& p, float footprint) {
   const float sign = plan.reverse ? -1.0f : 1.0f;
   if (plan.along_rows) {
     for (int r = 0; r < height; ++r) {
       const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * width;
       const std::ptrdiff_t start = plan.reverse ? row + width - 1 : row;
-      detectOcclusionLine(u, sign, depth, status, start, plan.reverse ? -1 : 1, width, p);
+      detectOcclusionLine(u, sign, depth, status, start, plan.reverse ? -1 : 1, width, p, footprint);
     }
   } else {
     for (int c = 0; c < width; ++c) {
       const std::ptrdiff_t start = plan.reverse ? static_cast<std::ptrdiff_t>(height - 1) * width + c : c;
-      detectOcclusionLine(v, sign, depth, status, start, plan.reverse ? -width : width, height, p);
+      detectOcclusionLine(v, sign, depth, status, start, plan.reverse ? -width : width, height, p, footprint);
     }
   }
 }

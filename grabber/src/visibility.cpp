@@ -7,6 +7,8 @@ CameraVisibility::CameraVisibility(const CameraModel& camera, const Pose& tof_to
   const auto o = tof_to_camera.targetOriginInSource();
   for (int k = 0; k < 3; ++k) centre_[k] = o[k];
   footprint_scale_ = static_cast<float>(0.5 * (tof_fx > 0 ? camera.fx / tof_fx : 1.0));
+  key_footprint_u_ = 2.0f * footprint_scale_;
+  key_footprint_v_ = key_footprint_u_ * static_cast<float>(camera.fy / camera.fx);
 }
 
 void CameraVisibility::reserve(std::size_t n, const OcclusionParams& p) {
@@ -34,7 +36,8 @@ void CameraVisibility::compute(const XyzView& xyz, const OcclusionParams& p, boo
     case OcclusionMethod::kNone: break;
     case OcclusionMethod::kPaper:
     case OcclusionMethod::kImproved:
-      detectOcclusionScan(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, plan_, p);
+      detectOcclusionScan(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, plan_, p,
+                          plan_.along_rows ? key_footprint_u_ : key_footprint_v_);
       break;
     case OcclusionMethod::kZBuffer: {
       const float aspect = static_cast<float>(m.fy / m.fx);

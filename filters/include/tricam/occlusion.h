@@ -35,13 +35,26 @@ struct OcclusionParams {
   OcclusionMethod method = OcclusionMethod::kImproved;
   /// Run-proportional widening: a run of k points is marked over ⌊k(1+α)+0.5⌋ points (paper: α ∈ [0, 1]).
   float alpha = 0.0f;
-  /// Improved: extra points marked after each run ends (the discretisation effect at the far edge).
-  int dilation = 1;
-  /// Improved: a key that falls short of the running maximum by less than this (key units, i.e. colour
-  /// pixels) is still "in order". Absorbs noise on slanted surfaces; 0 = strict.
-  float tolerance = 0.0f;
+  /// Improved: extra points marked after each occluded run ends (the far edge). Middlebury's exact ground
+  /// truth prefers 0; noisy ToF edges may want 1.
+  int dilation = 0;
+  /// Improved: a pixel covers half a pixel either side of its centre, so a key within `margin` ToF-pixel
+  /// footprints of a nearer surface's interval is hidden by it (converted with the kernel's `footprint`).
+  float margin = 0.5f;
+  /// Improved: the hiding surface must be nearer by more than this parallax (colour pixels); a surface less
+  /// than a pixel nearer gives the same colour sample, and a left/right consistency check within one pixel
+  /// calls such points visible.
+  float min_parallax = 1.0f;
+  /// Improved: pixel ownership — a point is hidden when the colour pixel nearest its projection lies within a
+  /// nearer surface's pixel span (keys rounded to whole pixels; `margin` is then not used).
+  bool quantize = false;
+  /// Improved: consecutive visible points whose key advances by at most this many footprints are one
+  /// surface and hide what falls between them; a larger jump is a depth edge with a gap behind it.
+  float connect = 2.0f;
+  /// Improved: backward key steps smaller than this (colour pixels) are noise, not a new surface piece.
+  float tolerance = 0.05f;
   /// Improved: a point nearer than both scan neighbours by more than this fraction of their depth is an
-  /// isolated outlier and may not raise the running maximum (so it cannot start a false run). 0 = off.
+  /// isolated outlier and is not used as an occluder. 0 = off.
   float outlier_guard = 0.1f;
   /// Z-buffer: a point is occluded if its depth exceeds the buffer's by more than this fraction.
   float zbuffer_tolerance = 0.01f;
@@ -64,15 +77,17 @@ struct ScanPlan {
  * Line element i lives at index `start + i * stride` of every array. `key` must be finite for points that
  * have a projection (NaN otherwise). `depth` is the point's depth (used by the outlier guard; may be null
  * for paper mode). Only points whose status is kVisible are turned into kOccluded; other states are left
- * as they are. `sign` (+1 or −1) multiplies the key.
+ * as they are. `sign` (+1 or −1) multiplies the key. `footprint` is one ToF pixel's extent in key units
+ * (colour focal length / ToF focal length along the scan), used by the improved mode's margin.
  */
 void detectOcclusionLine(const float* key, float sign, const float* depth, std::uint8_t* status,
-                         std::ptrdiff_t start, std::ptrdiff_t stride, int n, const OcclusionParams& p);
+                         std::ptrdiff_t start, std::ptrdiff_t stride, int n, const OcclusionParams& p,
+                         float footprint = 1.0f);
 
 /** \brief Runs detectOcclusionLine over every scan line of a width × height organized grid.
  * `u` and `v` are the projected colour-camera coordinates (NaN where there is no projection). */
 void detectOcclusionScan(const float* u, const float* v, const float* depth, std::uint8_t* status, int width,
-                         int height, const ScanPlan& plan, const OcclusionParams& p);
+                         int height, const ScanPlan& plan, const OcclusionParams& p, float footprint = 1.0f);
 
 /** \brief Z-buffer comparison detector. `footprint_x/y` give each point's half extent in colour pixels
  * (NaN or ≤ 0 ⇒ a single pixel). `zbuf` is caller-provided scratch of image_width × image_height floats. */

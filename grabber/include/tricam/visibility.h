@@ -38,6 +38,7 @@ class CameraVisibility {
   ScanPlan plan_;
   double centre_[3] = {0, 0, 0};
   float footprint_scale_ = 0.5f;
+  float key_footprint_u_ = 1.0f, key_footprint_v_ = 1.0f;  // one ToF pixel in colour pixels
   std::vector<float> u_, v_, zc_, fpx_, fpy_, zbuf_;
   std::vector<std::uint8_t> status_;
 };

@@ -1,0 +1,56 @@
+// tricam — scoring occlusion detectors against ground truth (Middlebury now; the virtual rig later).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <tricam/occlusion.h>
+#include <tricam/rig.h>
+
+namespace tricam {
+
+/// Binary detection counts and the scores derived from them.
+struct Scores {
+  std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
+  double precision() const { return tp + fp ? double(tp) / double(tp + fp) : 1.0; }
+  double recall() const { return tp + fn ? double(tp) / double(tp + fn) : 1.0; }
+  double f1() const {
+    const double p = precision(), r = recall();
+    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+  void add(bool truth, bool predicted) {
+    if (truth && predicted) ++tp;
+    else if (!truth && predicted) ++fp;
+    else if (truth && !predicted) ++fn;
+    else ++tn;
+  }
+};
+
+/** \brief A Middlebury scene as a two-camera rig: the left view plays the depth camera, the right view a
+ * colour camera to its right (rectified: x_right = x_left − d). */
+struct MiddleburyScene {
+  std::string name;
+  int width = 0, height = 0;
+  std::vector<float> disparity;        ///< pixels; 0 = unknown
+  std::vector<std::uint8_t> evaluated; ///< mask_all == 255
+  std::vector<std::uint8_t> occluded;  ///< ground truth: evaluated && mask_nonocc == 0
+  std::vector<std::uint8_t> off_image; ///< ground truth occluded because the match falls off the image (x − d < 0)
+  /// The rig that reproduces x_right = x_left − d exactly: identical pinholes, baseline along +x.
+  Rig rig;
+  /// xyz of every pixel in the depth camera's frame (NaN where the disparity is unknown).
+  std::vector<float> x, y, z;
+};
+
+/// Loads DIR/{disparity_left,mask_all,mask_nonocc}.png; errors name the file and what was expected.
+MiddleburyScene loadMiddlebury(const std::string& dir, double scale);
+
+struct MiddleburyResult {
+  Scores occlusion;    ///< occlusion only; pixels whose match falls off the image excluded
+  Scores not_visible;  ///< occluded or outside the colour image
+  Scores off_image;    ///< the "outside" flag against the off-image ground truth
+};
+
+MiddleburyResult evaluateMiddlebury(const MiddleburyScene& scene, const OcclusionParams& params);
+
+}  // namespace tricam

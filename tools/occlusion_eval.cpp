@@ -12,6 +12,8 @@ namespace {
 const char* kUsage =
     "usage: tricam-occlusion-eval --middlebury DIR --scale S [--method paper|improved|zbuffer|none]\n"
     "                             [--alpha A] [--json] [--plot F.png]\n"
+    "                             [--dilation N] [--margin M] [--min-parallax P] [--connect C] [--tolerance T]\n"
+    "                             [--guard G] [--quantize] [--outliers FRACTION [--seed S]]\n"
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
     "  camera to its right). Without --method it runs the default detector (improved).\n";
 
@@ -39,14 +41,18 @@ std::string label(const tricam::OcclusionParams& p) {
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect"});
+    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
     if (!args.has("middlebury")) throw cli::UsageError("--middlebury DIR is required");
     if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
-    const MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
+    MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
+    if (args.has("outliers")) {
+      const std::size_t k = injectNearOutliers(scene, args.getDouble("outliers", 0), args.getInt("seed", 1));
+      std::cerr << "injected " << k << " isolated near outliers\n";
+    }
 
     OcclusionParams chosen;  // the default detector
     if (args.has("method")) chosen.method = parseOcclusionMethod(args.get("method"));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
@@ -85,6 +86,22 @@ MiddleburyScene loadMiddlebury(const std::string& dir, double scale) {
       }
     }
   return s;
+}
+
+std::size_t injectNearOutliers(MiddleburyScene& s, double fraction, unsigned seed) {
+  if (!(fraction >= 0.0 && fraction <= 0.5)) throw std::invalid_argument("--outliers: expected a fraction in [0, 0.5]");
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), factor(2.0, 4.0);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < s.z.size(); ++i) {
+    if (!(s.z[i] > 0) || u01(rng) >= fraction) continue;
+    const float f = static_cast<float>(factor(rng));
+    s.x[i] /= f;
+    s.y[i] /= f;
+    s.z[i] /= f;
+    ++count;
+  }
+  return count;
 }
 
 MiddleburyResult evaluateMiddlebury(const MiddleburyScene& s, const OcclusionParams& params) {

@@ -51,6 +51,11 @@ struct MiddleburyResult {
   Scores off_image;    ///< the "outside" flag against the off-image ground truth
 };
 
+/** \brief Turns a fraction of the valid pixels into isolated near outliers (depth divided by 2–4, as a ToF's
+ * flying or low-amplitude pixels), deterministically from `seed`; returns how many. Their ground truth is kept,
+ * so detectors are scored on how much the outliers disturb everything else. */
+std::size_t injectNearOutliers(MiddleburyScene& scene, double fraction, unsigned seed);
+
 MiddleburyResult evaluateMiddlebury(const MiddleburyScene& scene, const OcclusionParams& params);
 
 }  // namespace tricam

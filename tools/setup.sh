@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# tricam set-up on a fresh Debian 12 machine: installs what is missing, builds, and runs either the main job
+# (`main`) or every test (`test`). Usage: bash tools/setup.sh main|test [build-dir]
+set -euo pipefail
+mode=${1:-main}
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${2:-$here/build}
+
+pkgs=(libpcl-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libusb-1.0-0-dev libboost-all-dev libeigen3-dev
+      libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+case "$mode" in
+  main)
+    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=OFF -DTRICAM_BUILD_BENCHMARKS=OFF
+    cmake --build "$build" -j"$jobs"
+    # The main job: the occlusion detectors scored against Middlebury's ground truth (tsukuba, venus, teddy).
+    for scene in tsukuba:16 venus:8 teddy:4; do
+      "$build/bin/tricam-occlusion-eval" --middlebury "$here/data/middlebury/${scene%%:*}" --scale "${scene##*:}"
+    done
+    ;;
+  test)
+    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON
+    cmake --build "$build" -j"$jobs"
+    cd "$build" && ctest --output-on-failure -j"$jobs"
+    ;;
+  *)
+    echo "usage: bash tools/setup.sh main|test [build-dir]" >&2
+    exit 2
+    ;;
+esac

@@ -136,12 +136,14 @@ std::array<double, 3> Pose::rvec() const {
   const double th = std::acos(c);
   if (th < 1e-12) return {0, 0, 0};
   if (std::abs(th - M_PI) < 1e-6) {
-    // Near π: axis from the diagonal.
-    double kx = std::sqrt(std::max(0.0, (R[0] + 1) / 2)), ky = std::sqrt(std::max(0.0, (R[4] + 1) / 2)),
-           kz = std::sqrt(std::max(0.0, (R[8] + 1) / 2));
-    if (R[1] < 0) ky = -ky;
-    if (R[2] < 0) kz = -kz;
-    return {kx * th, ky * th, kz * th};
+    // Near π: axis magnitudes from the diagonal; the signs relative to the largest component from the
+    // symmetric part R + Rᵀ ≈ 2 k kᵀ (the off-diagonals next to a ~0 component carry no sign information).
+    double k[3] = {std::sqrt(std::max(0.0, (R[0] + 1) / 2)), std::sqrt(std::max(0.0, (R[4] + 1) / 2)),
+                   std::sqrt(std::max(0.0, (R[8] + 1) / 2))};
+    const int m = (k[0] >= k[1] && k[0] >= k[2]) ? 0 : (k[1] >= k[2] ? 1 : 2);
+    for (int j = 0; j < 3; ++j)
+      if (j != m && R[m * 3 + j] + R[j * 3 + m] < 0) k[j] = -k[j];
+    return {k[0] * th, k[1] * th, k[2] * th};
   }
   const double s = 2.0 * std::sin(th);
   return {(R[7] - R[5]) / s * th, (R[2] - R[6]) / s * th, (R[3] - R[1]) / s * th};

@@ -1,0 +1,250 @@
+// The fused pipeline on the synthetic two-camera rig (see synthetic_scene.h).
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include <tricam/fusion.h>
+
+#include "synthetic_scene.h"
+
+namespace {
+
+using namespace tricam;
+using tricam_test::Scene;
+
+const std::uint32_t kRed = packRgba(255, 0, 0);
+const std::uint32_t kBlue = packRgba(0, 0, 255);
+
+class FusionTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { scene_ = new Scene(tricam_test::makeScene()); }
+  static void TearDownTestSuite() {
+    delete scene_;
+    scene_ = nullptr;
+  }
+
+  FusedFrame run(const FusionOptions& opt) {
+    Fuser fuser(scene_->rig, opt);
+    FusedFrame out;
+    fuser.allocate(out);
+    fuser.checkInputs(scene_->view(), scene_->imageViews());
+    fuser.fuse(scene_->view(), scene_->imageViews(), out);
+    return out;
+  }
+
+  static Scene* scene_;
+};
+
+Scene* FusionTest::scene_ = nullptr;
+
+TEST_F(FusionTest, SceneGroundTruthIsAsDesigned) {
+  const Scene& s = *scene_;
+  // The left camera's shadow is the wall right of the box: columns 103..109 in the box rows; the right
+  // camera's is columns 66..72.
+  for (int r = 0; r < s.height; ++r)
+    for (int c = 0; c < s.width; ++c) {
+      const std::size_t i = s.index(r, c);
+      const bool box_rows = r >= tricam_test::kBoxRow0 && r <= tricam_test::kBoxRow1;
+      ASSERT_EQ(s.on_box[i] != 0, box_rows && c >= tricam_test::kBoxCol0 && c <= tricam_test::kBoxCol1) << r << "," << c;
+      if (!s.valid[i]) continue;
+      ASSERT_EQ(s.gt_occluded[0][i] != 0, box_rows && c >= 103 && c <= 109) << r << "," << c;
+      ASSERT_EQ(s.gt_occluded[1][i] != 0, box_rows && c >= 66 && c <= 72) << r << "," << c;
+    }
+}
+
+TEST_F(FusionTest, CompensationColoursLeftOccludedPointsFromRight) {
+  const Scene& s = *scene_;
+  const FusedFrame out = run(FusionOptions{});
+  int checked = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.gt_occluded[0][i]) continue;
+    ASSERT_TRUE(out.occluded[i] & 1u) << i;
+    ASSERT_FALSE(out.visible[i] & 1u) << i;
+    ASSERT_TRUE(out.visible[i] & 2u) << i;
+    ASSERT_EQ(out.source[i], 2) << i;
+    ASSERT_EQ(out.rgba[i], kBlue) << i;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 7 * (tricam_test::kBoxRow1 - tricam_test::kBoxRow0 + 1));
+  // Symmetrically, the right camera's shadow is occluded there and seen by the left: primary colours it.
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.gt_occluded[1][i]) continue;
+    ASSERT_TRUE(out.occluded[i] & 2u) << i;
+    ASSERT_EQ(out.source[i], 1) << i;
+    ASSERT_EQ(out.rgba[i], kRed) << i;
+  }
+}
+
+TEST_F(FusionTest, WithoutCompensationOccludedPointsHaveNoColour) {
+  const Scene& s = *scene_;
+  FusionOptions opt;
+  opt.compensate = false;
+  const FusedFrame out = run(opt);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    if (s.gt_occluded[0][i]) {
+      ASSERT_TRUE(out.occluded[i] & 1u) << i;
+      ASSERT_EQ(out.source[i], 0) << i;
+      ASSERT_EQ(out.rgba[i] >> 24, 0u) << i;
+      ASSERT_EQ(out.rgba[i], 0u) << i;
+    } else {
+      ASSERT_EQ(out.source[i], 1) << i;  // everything else comes from the primary (left) camera
+      ASSERT_EQ(out.rgba[i], kRed) << i;
+    }
+  }
+}
+
+TEST_F(FusionTest, MethodNoneGivesGhostColours) {
+  const Scene& s = *scene_;
+  FusionOptions opt;
+  opt.occlusion.method = OcclusionMethod::kNone;
+  const FusedFrame out = run(opt);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    ASSERT_EQ(out.occluded[i], 0) << i;
+    ASSERT_EQ(out.visible[i], 3) << i;
+    ASSERT_EQ(out.source[i], 1) << i;
+    ASSERT_EQ(out.rgba[i], kRed) << i;  // the left camera's colour, also where it sees the box instead
+  }
+}
+
+TEST_F(FusionTest, PointsSeenByBothArePrimaryColoured) {
+  const Scene& s = *scene_;
+  const FusedFrame out = run(FusionOptions{});
+  int both = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i] || s.gt_occluded[0][i] || s.gt_occluded[1][i]) continue;
+    ASSERT_EQ(out.visible[i], 3) << i;
+    ASSERT_EQ(out.occluded[i], 0) << i;
+    ASSERT_EQ(out.source[i], 1) << i;
+    ASSERT_EQ(out.rgba[i], kRed) << i;
+    ++both;
+  }
+  EXPECT_GT(both, 20000);
+  // With the priority reversed, the right camera colours them.
+  FusionOptions opt;
+  opt.priority = {1, 0};
+  const FusedFrame rev = run(opt);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    if (s.gt_occluded[1][i]) {
+      ASSERT_EQ(rev.source[i], 1) << i;
+    } else {
+      ASSERT_EQ(rev.source[i], 2) << i;
+      ASSERT_EQ(rev.rgba[i], kBlue) << i;
+    }
+  }
+}
+
+TEST_F(FusionTest, MostDirectPicksACameraThatSeesThePoint) {
+  const Scene& s = *scene_;
+  FusionOptions opt;
+  opt.policy = CompensationPolicy::kMostDirect;
+  const FusedFrame out = run(opt);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    ASSERT_NE(out.source[i], 0) << i;  // every valid point is seen by at least one camera here
+    ASSERT_TRUE(out.visible[i] & (1u << (out.source[i] - 1))) << i;
+    ASSERT_EQ(out.rgba[i], out.source[i] == 1 ? kRed : kBlue) << i;
+  }
+  // On the fronto-parallel wall the camera on the point's side looks more nearly along the normal: wall
+  // interior points left of the box go to the left camera, right of it to the right one.
+  for (int r = 1; r + 1 < s.height; ++r)
+    for (int c = 1; c + 1 < s.width; ++c) {
+      const std::size_t i = s.index(r, c);
+      if (!s.valid[i] || (r >= 49 && r <= 51 && c >= 19 && c <= 23) || (r >= 99 && r <= 101 && c >= 149 && c <= 151))
+        continue;  // no normal next to an invalid pixel
+      if (c <= 60) {
+        EXPECT_EQ(out.source[i], 1) << r << "," << c;
+      }
+      if (c >= 115) {
+        EXPECT_EQ(out.source[i], 2) << r << "," << c;
+      }
+    }
+}
+
+TEST_F(FusionTest, InvalidDepthGetsNoColour) {
+  const Scene& s = *scene_;
+  for (const auto method : {OcclusionMethod::kNone, OcclusionMethod::kPaper, OcclusionMethod::kImproved,
+                            OcclusionMethod::kZBuffer}) {
+    FusionOptions opt;
+    opt.occlusion.method = method;
+    const FusedFrame out = run(opt);
+    int invalid = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s.valid[i]) continue;
+      EXPECT_EQ(out.rgba[i], 0u) << i;
+      EXPECT_EQ(out.source[i], 0) << i;
+      EXPECT_EQ(out.visible[i], 0) << i;
+      EXPECT_EQ(out.occluded[i], 0) << i;
+      ++invalid;
+    }
+    EXPECT_EQ(invalid, 5);
+  }
+}
+
+TEST_F(FusionTest, CheckInputsNamesTheCamera) {
+  const Scene& s = *scene_;
+  Fuser fuser(s.rig);
+  auto images = s.imageViews();
+  EXPECT_NO_THROW(fuser.checkInputs(s.view(), images));
+  images[1].width = 1023;
+  try {
+    fuser.checkInputs(s.view(), images);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'right'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("1024x768"), std::string::npos) << msg;
+  }
+  images = s.imageViews();
+  images[0].height = 700;
+  try {
+    fuser.checkInputs(s.view(), images);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'left'"), std::string::npos) << e.what();
+  }
+  // An absent camera is not checked.
+  images[0].data = nullptr;
+  EXPECT_NO_THROW(fuser.checkInputs(s.view(), images));
+}
+
+TEST_F(FusionTest, ImprovedDetectorF1OnAnalyticScene) {
+  const Scene& s = *scene_;
+  // The improved detector must reach 0.95; the z-buffer (which also takes the tie column 110/65 described in
+  // synthetic_scene.h) and the paper's steps must reach 0.9.
+  const std::pair<OcclusionMethod, double> cases[] = {
+      {OcclusionMethod::kImproved, 0.95}, {OcclusionMethod::kZBuffer, 0.9}, {OcclusionMethod::kPaper, 0.9}};
+  for (const auto& [method, min_f1] : cases) {
+    FusionOptions opt;
+    opt.occlusion.method = method;
+    const FusedFrame out = run(opt);
+    for (int cam = 0; cam < 2; ++cam) {
+      std::vector<std::uint8_t> pred(s.size());
+      for (std::size_t i = 0; i < s.size(); ++i) pred[i] = (out.occluded[i] >> cam) & 1u;
+      const auto f = tricam_test::scoreOcclusion(pred, s.gt_occluded[cam], s.valid);
+      EXPECT_GE(f.f1(), min_f1) << toString(method) << " camera " << cam << ": tp " << f.tp << " fp " << f.fp
+                              << " fn " << f.fn;
+    }
+  }
+}
+
+TEST_F(FusionTest, AbsentCameraIsNotUsed) {
+  const Scene& s = *scene_;
+  Fuser fuser(s.rig);
+  FusedFrame out;
+  fuser.allocate(out);
+  auto images = s.imageViews();
+  images[0].data = nullptr;
+  fuser.fuse(s.view(), images, out);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.valid[i]) continue;
+    ASSERT_EQ(out.visible[i] & 1u, 0u);
+    ASSERT_EQ(out.occluded[i] & 1u, 0u);
+    ASSERT_EQ(out.source[i], s.gt_occluded[1][i] ? 0 : 2) << i;
+  }
+}
+
+}  // namespace

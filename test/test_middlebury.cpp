@@ -1,0 +1,73 @@
+// Middlebury acceptance: the default detector against real ground truth, through the same visibility kernel
+// the fused pipeline runs.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include <tricam/eval.h>
+
+namespace {
+
+struct Scene {
+  const char* name;
+  double scale;
+  double min_f1;  // what the default detector reaches today (regression guard, see README)
+};
+
+class MiddleburyTest : public ::testing::TestWithParam<Scene> {};
+
+tricam::MiddleburyScene load(const Scene& s) {
+  return tricam::loadMiddlebury(std::string(TRICAM_DATA_DIR) + "/middlebury/" + s.name, s.scale);
+}
+
+TEST_P(MiddleburyTest, DefaultBeatsPaperAtEveryAlphaAndZBuffer) {
+  const auto scene = load(GetParam());
+  const double f1 = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
+  EXPECT_GE(f1, GetParam().min_f1);
+  tricam::OcclusionParams paper;
+  paper.method = tricam::OcclusionMethod::kPaper;
+  for (int k = 0; k <= 10; ++k) {
+    paper.alpha = k / 10.0f;
+    EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, paper).occlusion.f1()) << "alpha " << paper.alpha;
+  }
+  tricam::OcclusionParams zbuf;
+  zbuf.method = tricam::OcclusionMethod::kZBuffer;
+  EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, zbuf).occlusion.f1());
+}
+
+TEST_P(MiddleburyTest, OffImageMatchesAreFlaggedOutside) {
+  const auto scene = load(GetParam());
+  const auto r = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{});
+  // Every pixel whose match falls off the image is flagged outside (not occluded).
+  EXPECT_EQ(r.off_image.fn, 0u);
+}
+
+TEST_P(MiddleburyTest, GuardKeepsOutliersFromFlaggingRuns) {
+  auto scene = load(GetParam());
+  const double clean = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
+  ASSERT_GT(tricam::injectNearOutliers(scene, 0.003, 1), 0u);
+  tricam::OcclusionParams unguarded;
+  unguarded.outlier_guard = 0.0f;
+  const double guarded = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
+  const double without = tricam::evaluateMiddlebury(scene, unguarded).occlusion.f1();
+  EXPECT_GT(guarded, without + 0.02);
+  EXPECT_GT(guarded, clean - 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, MiddleburyTest,
+                         ::testing::Values(Scene{"tsukuba", 16, 0.99}, Scene{"venus", 8, 0.925},
+                                           Scene{"teddy", 4, 0.915}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Middlebury, MissingDirectoryNamesTheFile) {
+  try {
+    tricam::loadMiddlebury("/nonexistent/scene", 4);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scene/disparity_left.png"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Middlebury, BadScaleIsRejected) { EXPECT_THROW(tricam::loadMiddlebury("x", 0), std::invalid_argument); }
+
+}  // namespace

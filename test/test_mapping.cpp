@@ -11,34 +11,16 @@
 
 #include <tricam/mapping.h>
 
+#include "test_models.h"
+
 namespace {
 
 using namespace tricam;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-CameraModel colourModel() {
-  CameraModel m;
-  m.width = 1024;
-  m.height = 768;
-  m.fx = 1100;
-  m.fy = 1098;
-  m.cx = 509.2;
-  m.cy = 385.7;
-  m.dist = {-0.2, 0.06, 8e-4, -5e-4, -0.01};
-  return m;
-}
-
-CameraModel sr4000Model() {
-  CameraModel m;
-  m.width = 176;
-  m.height = 144;
-  m.fx = m.fy = 250;
-  m.cx = 87.5;
-  m.cy = 71.5;
-  m.dist = {-0.85, 0.6, 0, 0, 0};
-  return m;
-}
+using tricam_test::colourModel;
+using tricam_test::sr4000Model;
 
 TEST(Projector, AgreesWithCvProjectPoints) {
   const CameraModel m = colourModel();

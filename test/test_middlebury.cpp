@@ -55,8 +55,8 @@ TEST_P(MiddleburyTest, GuardKeepsOutliersFromFlaggingRuns) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, MiddleburyTest,
-                         ::testing::Values(Scene{"tsukuba", 16, 0.99}, Scene{"venus", 8, 0.925},
-                                           Scene{"teddy", 4, 0.915}),
+                         ::testing::Values(Scene{"tsukuba", 16, 0.99}, Scene{"venus", 8, 0.93},
+                                           Scene{"teddy", 4, 0.92}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Middlebury, MissingDirectoryNamesTheFile) {

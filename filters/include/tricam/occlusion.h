@@ -40,7 +40,7 @@ struct OcclusionParams {
   int dilation = 0;
   /// Improved: a pixel covers half a pixel either side of its centre, so a key within `margin` ToF-pixel
   /// footprints of a nearer surface's interval is hidden by it (converted with the kernel's `footprint`).
-  float margin = 0.5f;
+  float margin = 0.35f;
   /// Improved: the hiding surface must be nearer by more than this parallax (colour pixels); a surface less
   /// than a pixel nearer gives the same colour sample, and a left/right consistency check within one pixel
   /// calls such points visible.

@@ -48,12 +48,6 @@ int main(int argc, char** argv) {
     }
     if (!args.has("middlebury")) throw cli::UsageError("--middlebury DIR is required");
     if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
-    MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
-    if (args.has("outliers")) {
-      const std::size_t k = injectNearOutliers(scene, args.getDouble("outliers", 0), args.getInt("seed", 1));
-      std::cerr << "injected " << k << " isolated near outliers\n";
-    }
-
     OcclusionParams chosen;  // the default detector
     if (args.has("method")) chosen.method = parseOcclusionMethod(args.get("method"));
     chosen.alpha = static_cast<float>(args.getDouble("alpha", chosen.alpha));
@@ -66,6 +60,12 @@ int main(int argc, char** argv) {
     if (args.has("quantize")) chosen.quantize = true;
     if (args.has("no-quantize")) chosen.quantize = false;
     validate(chosen);
+    MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
+    if (args.has("outliers")) {
+      const std::size_t k = injectNearOutliers(scene, args.getDouble("outliers", 0), args.getInt("seed", 1));
+      std::cerr << "injected " << k << " isolated near outliers\n";
+    }
+
     const MiddleburyResult main_result = evaluateMiddlebury(scene, chosen);
 
     // Comparison rows and the alpha sweep for both scan detectors.

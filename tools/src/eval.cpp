@@ -1,6 +1,7 @@
 #include <tricam/eval.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -14,6 +15,7 @@ namespace tricam {
 namespace {
 
 cv::Mat readGrey(const std::string& path, int width = 0, int height = 0) {
+  if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot read the image (no such file)");
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw std::runtime_error(path + ": cannot read the image (expected an 8-bit PNG)");
   if (m.depth() != CV_8U) throw std::runtime_error(path + ": expected 8-bit values");

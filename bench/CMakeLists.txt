@@ -1,1 +1,6 @@
+# tricam-bench: the fused pipeline against the two ways a user would otherwise do the same job with OpenCV.
+find_package(benchmark REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d rgbd)
 
+add_executable(tricam-bench tricam_bench.cpp)
+target_link_libraries(tricam-bench PRIVATE tricam_pcl opencv_core opencv_calib3d opencv_rgbd benchmark::benchmark)

@@ -1,7 +1,10 @@
 #include <tricam/fusion.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "bilinear_impl.h"
 
 namespace tricam {
 
@@ -124,28 +127,67 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
   const bool direct = options_.policy == CompensationPolicy::kMostDirect;
   if (direct) computeNormals(xyz);
 
-  for (std::size_t i = 0; i < n_; ++i) {
-    std::uint8_t vis = 0, occ = 0;
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (!images[c].data) continue;
-      const std::uint8_t s = cams_[c].status()[i];
-      vis |= static_cast<std::uint8_t>((s == kVisible) << c);
-      occ |= static_cast<std::uint8_t>((s == kOccluded) << c);
+  // Pass 1, camera by camera (vectorizes): the visible and occluded bit masks. Absent cameras set no bits.
+  // (n is a local: stores through uint8_t pointers may alias any member, so a member bound would be
+  // reloaded every iteration and block vectorization.)
+  const std::size_t n = n_;
+  std::uint8_t* const vis_out = out.visible.data();
+  std::uint8_t* const occ_out = out.occluded.data();
+  std::fill(vis_out, vis_out + n, std::uint8_t{0});
+  std::fill(occ_out, occ_out + n, std::uint8_t{0});
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!images[c].data) continue;
+    const std::uint8_t* __restrict st = cams_[c].status().data();
+    std::uint8_t* __restrict vo = vis_out;
+    std::uint8_t* __restrict oo = occ_out;
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << c);
+    for (std::size_t i = 0; i < n; ++i) {
+      vo[i] |= st[i] == kVisible ? bit : std::uint8_t{0};
+      oo[i] |= st[i] == kOccluded ? bit : std::uint8_t{0};
     }
-    out.visible[i] = vis;
-    out.occluded[i] = occ;
+  }
+
+  // The camera that colours a point under kPrimary (or without compensation) depends only on its visible
+  // mask: tabulate it once per frame. Without compensation only the first present camera in priority order
+  // may colour; with it, the first camera in priority order that sees the point.
+  std::int8_t pick[256];
+  const unsigned masks = 1u << nc;
+  int first_present = -1;
+  for (int c : order_)
+    if (images[c].data) {
+      first_present = c;
+      break;
+    }
+  for (unsigned m = 0; m < masks; ++m) {
     int chosen = -1;
-    if (vis) {
-      if (!options_.compensate) {
-        // No compensation: only the first camera in priority order may colour the point.
-        for (int c : order_) {
-          if (!images[c].data) continue;
-          if (vis & (1u << c)) chosen = c;
+    if (!options_.compensate) {
+      if (first_present >= 0 && (m & (1u << first_present))) chosen = first_present;
+    } else {
+      for (int c : order_)
+        if (m & (1u << c)) {
+          chosen = c;
           break;
         }
-      } else if (direct && (nx_[i] != 0.0f || ny_[i] != 0.0f || nz_[i] != 0.0f)) {
+    }
+    pick[m] = static_cast<std::int8_t>(chosen);
+  }
+
+  // Pass 2: the camera that colours each point, stored as its source (0 = none, c + 1 = camera c).
+  const bool by_normal = direct && options_.compensate;
+  std::uint32_t* const rgba_out = out.rgba.data();
+  std::uint8_t* const src_out = out.source.data();
+  if (!by_normal) {
+    std::uint8_t tag[256] = {};
+    for (unsigned m = 0; m < masks; ++m) tag[m] = static_cast<std::uint8_t>(pick[m] + 1);
+    for (std::size_t i = 0; i < n; ++i) src_out[i] = tag[vis_out[i]];
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint8_t vis = vis_out[i];
+      int chosen = pick[vis];
+      if (vis && (nx_[i] != 0.0f || ny_[i] != 0.0f || nz_[i] != 0.0f)) {
         const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i) * xyz.stride;
         float best = -1.0f;
+        chosen = -1;
         for (int c : order_) {
           if (!(vis & (1u << c))) continue;
           const double* o = cams_[c].centre();
@@ -158,21 +200,38 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
             chosen = c;
           }
         }
-      } else {
-        for (int c : order_)
-          if (vis & (1u << c)) {
-            chosen = c;
-            break;
-          }
       }
+      src_out[i] = static_cast<std::uint8_t>(chosen + 1);
     }
-    if (chosen >= 0) {
-      out.rgba[i] = sampleBilinear(images[chosen], cams_[chosen].u()[i], cams_[chosen].v()[i]);
-      out.source[i] = static_cast<std::uint8_t>(chosen + 1);
-    } else {
-      out.rgba[i] = 0;
-      out.source[i] = 0;
+  }
+
+  // Pass 3, camera by camera: sample the colour of the points it was chosen for (0 for uncoloured points).
+  // Block by block, the pixel indices and weights are computed first (vectorized), then the samples.
+  std::fill(rgba_out, rgba_out + n, std::uint32_t{0});
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!images[c].data) continue;
+    const float* const cu = cams_[c].u().data();
+    const float* const cv = cams_[c].v().data();
+    const auto tag = static_cast<std::uint8_t>(c + 1);
+    detail::BilinearBlock block(images[c]);
+    if (!block.usable()) {
+      const ImageView img = images[c];
+      for (std::size_t i = 0; i < n; ++i)
+        if (src_out[i] == tag) rgba_out[i] = detail::sampleBilinearFast(img, cu[i], cv[i]);
+      continue;
     }
+#if defined(__SSE2__)
+    for (std::size_t i0 = 0; i0 < n; i0 += detail::BilinearBlock::kBlock) {
+      const int m = static_cast<int>(std::min<std::size_t>(detail::BilinearBlock::kBlock, n - i0));
+      const std::uint8_t* const src = src_out + i0;
+      int j = 0;
+      while (j < m && src[j] != tag) ++j;
+      if (j == m) continue;  // no point of this block comes from camera c
+      block.setup(cu + i0, cv + i0, m);
+      for (; j < m; ++j)
+        if (src[j] == tag) rgba_out[i0 + j] = block.sample(j);
+    }
+#endif
   }
 }
 

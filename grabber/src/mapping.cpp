@@ -1,28 +1,15 @@
 #include <tricam/mapping.h>
 
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+
+#include "bilinear_impl.h"
 
 namespace tricam {
 
-std::uint32_t sampleBilinear(const ImageView& img, float u, float v) {
-  const int x0 = std::min(static_cast<int>(u), img.width - 2 < 0 ? 0 : img.width - 2);
-  const int y0 = std::min(static_cast<int>(v), img.height - 2 < 0 ? 0 : img.height - 2);
-  const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
-  const float fx = u - x0, fy = v - y0;
-  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-  const std::uint8_t* r0 = img.data + static_cast<std::size_t>(y0) * img.step;
-  const std::uint8_t* r1 = img.data + static_cast<std::size_t>(y1) * img.step;
-  const int c = img.channels;
-  if (c == 1) {
-    const float g = w00 * r0[x0] + w01 * r0[x1] + w10 * r1[x0] + w11 * r1[x1] + 0.5f;
-    const auto q = static_cast<std::uint8_t>(g);
-    return packRgba(q, q, q);
-  }
-  const std::uint8_t *a = r0 + x0 * c, *b = r0 + x1 * c, *d = r1 + x0 * c, *e = r1 + x1 * c;
-  auto ch = [&](int k) { return static_cast<std::uint8_t>(w00 * a[k] + w01 * b[k] + w10 * d[k] + w11 * e[k] + 0.5f); };
-  return packRgba(ch(2), ch(1), ch(0));  // BGR(A) in memory
-}
+std::uint32_t sampleBilinear(const ImageView& img, float u, float v) { return detail::sampleBilinearFast(img, u, v); }
 
 Projector::Projector(const CameraModel& cam, const Pose& tof_to_cam) : model_(cam), pose_(tof_to_cam) {
   for (int i = 0; i < 9; ++i) R_[i] = static_cast<float>(tof_to_cam.R[i]);
@@ -67,13 +54,119 @@ std::uint8_t Projector::projectPoint(float x, float y, float z, float& u, float&
   return (u >= 0.0f && u <= umax_ && v >= 0.0f && v <= vmax_) ? kVisible : kOutside;
 }
 
-void Projector::project(const XyzView& pts, float* u, float* v, float* zc, std::uint8_t* status) const {
-  const std::size_t n = pts.size();
-  const std::ptrdiff_t s = pts.stride;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i) * s;
-    status[i] = projectPoint(pts.x[k], pts.y[k], pts.z[k], u[i], v[i], zc[i]);
+namespace {
+
+// The calibration constants of a Projector, copied into a local so that the compiler knows the output stores
+// (float and uint8_t, which may alias anything) cannot change them.
+struct ProjectConsts {
+  float R[9], t[3];
+  float fx, fy, cx, cy, k1, k2, p1, p2, k3, r2max, umax, vmax;
+};
+
+inline bool finite(float a) { return std::fabs(a) <= FLT_MAX; }  // false for ±inf and NaN, like std::isfinite
+
+/** \brief Projector::projectPoint for a block of points, written without branches so that it vectorizes: every
+ * point goes through the same float operations, in the same order, as projectPoint, and the early returns of
+ * projectPoint become selects. Results are bit-identical to projectPoint (which stays the reference). */
+template <bool kDistorted, std::ptrdiff_t kStride>
+void projectBlock(const ProjectConsts& P, const float* xs, const float* ys, const float* zs, std::ptrdiff_t stride,
+                  std::ptrdiff_t n, float* __restrict u, float* __restrict v, float* __restrict zc,
+                  std::uint8_t* __restrict status) {
+  constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::ptrdiff_t s = kStride > 0 ? kStride : stride;
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const float x = xs[i * s], y = ys[i * s], z = zs[i * s];
+    const bool valid = (z > 0.0f) & finite(x) & finite(y) & finite(z);
+    const float X = P.R[0] * x + P.R[1] * y + P.R[2] * z + P.t[0];
+    const float Y = P.R[3] * x + P.R[4] * y + P.R[5] * z + P.t[1];
+    const float Z = P.R[6] * x + P.R[7] * y + P.R[8] * z + P.t[2];
+    const bool front = Z > 1e-6f;
+    const float iz = 1.0f / Z;
+    const float xn = X * iz, yn = Y * iz;
+    const float r2 = xn * xn + yn * yn;
+    const bool within = !(r2 > P.r2max);
+    float xd = xn, yd = yn;
+    if (kDistorted) {
+      const float radial = 1.0f + r2 * (P.k1 + r2 * (P.k2 + r2 * P.k3));
+      const float xy2 = 2.0f * xn * yn;
+      xd = xn * radial + P.p1 * xy2 + P.p2 * (r2 + 2.0f * xn * xn);
+      yd = yn * radial + P.p1 * (r2 + 2.0f * yn * yn) + P.p2 * xy2;
+    }
+    const float uu = P.fx * xd + P.cx;
+    const float vv = P.fy * yd + P.cy;
+    const bool projected = valid & front & within;
+    const bool inside = (uu >= 0.0f) & (uu <= P.umax) & (vv >= 0.0f) & (vv <= P.vmax);
+    zc[i] = valid ? Z : nan;
+    u[i] = projected ? uu : nan;
+    v[i] = projected ? vv : nan;
+    status[i] = static_cast<std::uint8_t>(static_cast<int>(valid) + static_cast<int>(projected & inside));
   }
+}
+
+template <bool kDistorted>
+void projectAll(const ProjectConsts& P, const XyzView& pts, float* u, float* v, float* zc, std::uint8_t* status) {
+  const auto n = static_cast<std::ptrdiff_t>(pts.size());
+  if (pts.stride == 1)
+    projectBlock<kDistorted, 1>(P, pts.x, pts.y, pts.z, 1, n, u, v, zc, status);
+  else
+    projectBlock<kDistorted, 0>(P, pts.x, pts.y, pts.z, pts.stride, n, u, v, zc, status);
+}
+
+/// True if [a, a + na) and [b, b + nb) share a byte.
+bool overlap(const void* a, std::size_t na, const void* b, std::size_t nb) {
+  const auto pa = reinterpret_cast<std::uintptr_t>(a), pb = reinterpret_cast<std::uintptr_t>(b);
+  return na && nb && pa < pb + nb && pb < pa + na;
+}
+
+/// projectBlock declares its outputs __restrict; callers that pass overlapping buffers get the per-point loop.
+bool buffersDisjoint(const XyzView& pts, const float* u, const float* v, const float* zc, const std::uint8_t* st) {
+  const std::size_t n = pts.size();
+  if (n == 0) return true;
+  const std::ptrdiff_t s = pts.stride;
+  const std::size_t span = (static_cast<std::size_t>(s < 0 ? -s : s) * (n - 1) + 1) * sizeof(float);
+  auto lowest = [&](const float* p) { return s < 0 ? p + s * static_cast<std::ptrdiff_t>(n - 1) : p; };
+  const void* in[3] = {lowest(pts.x), lowest(pts.y), lowest(pts.z)};
+  const void* out[4] = {u, v, zc, st};
+  const std::size_t on[4] = {n * sizeof(float), n * sizeof(float), n * sizeof(float), n};
+  for (int o = 0; o < 4; ++o) {
+    for (int i = 0; i < 3; ++i)
+      if (overlap(out[o], on[o], in[i], span)) return false;
+    for (int q = o + 1; q < 4; ++q)
+      if (overlap(out[o], on[o], out[q], on[q])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void Projector::project(const XyzView& pts, float* u, float* v, float* zc, std::uint8_t* status) const {
+  ProjectConsts P;
+  for (int i = 0; i < 9; ++i) P.R[i] = R_[i];
+  for (int i = 0; i < 3; ++i) P.t[i] = t_[i];
+  P.fx = fx_;
+  P.fy = fy_;
+  P.cx = cx_;
+  P.cy = cy_;
+  P.k1 = k1_;
+  P.k2 = k2_;
+  P.p1 = p1_;
+  P.p2 = p2_;
+  P.k3 = k3_;
+  P.r2max = r2max_;
+  P.umax = umax_;
+  P.vmax = vmax_;
+  if (!buffersDisjoint(pts, u, v, zc, status)) {  // aliasing caller: the reference loop, point by point
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i) * pts.stride;
+      status[i] = projectPoint(pts.x[k], pts.y[k], pts.z[k], u[i], v[i], zc[i]);
+    }
+    return;
+  }
+  if (distorted_)
+    projectAll<true>(P, pts, u, v, zc, status);
+  else
+    projectAll<false>(P, pts, u, v, zc, status);
 }
 
 RayTable::RayTable(const CameraModel& tof) : width_(tof.width), height_(tof.height) {

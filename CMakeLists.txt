@@ -31,7 +31,7 @@ add_subdirectory(grabber)   # camera/rig model, mapping, fusion, point types
 add_subdirectory(filters/pcl)
 add_subdirectory(tools)
 if(TRICAM_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
+  add_subdirectory(tools/bench)
 endif()
 if(TRICAM_BUILD_TESTS)
   enable_testing()

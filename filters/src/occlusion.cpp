@@ -89,6 +89,7 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
   };
   Segment seg[kMaxSegments];
   int nseg = 0;
+  float top = -std::numeric_limits<float>::infinity();  // the largest segment end, max over seg[].hi
   const float m = p.quantize ? 0.5f : p.margin * footprint;
   const float join = p.connect * footprint;
   float prev = 0.0f;
@@ -104,13 +105,15 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
     const float k = p.quantize ? sign * std::floor(key[idx] + 0.5f) : raw;
     const float par = raw - footprint * static_cast<float>(i);
     bool hidden = false;
-    for (int s = nseg - 1; s >= 0; --s) {
-      const Segment& g = seg[s];
-      if (k > g.lo - m && k < g.hi + m && g.offset - par > p.min_parallax) {
-        hidden = true;
-        break;
+    // Fast path: a key beyond every segment (the common, in-order case) cannot be hidden.
+    if (k < top + m)
+      for (int s = nseg - 1; s >= 0; --s) {
+        const Segment& g = seg[s];
+        if (k > g.lo - m && k < g.hi + m && g.offset - par > p.min_parallax) {
+          hidden = true;
+          break;
+        }
       }
-    }
     if (hidden) {
       markOccluded(status[idx]);
       ++run;
@@ -135,6 +138,7 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
       Segment& g = seg[nseg - 1];
       g.lo = std::min(g.lo, k);
       g.hi = std::max(g.hi, k);
+      top = std::max(top, g.hi);
       g.offset = std::max(g.offset, par);
     } else {
       if (nseg == kMaxSegments) {  // forget the oldest surface piece
@@ -142,6 +146,7 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
         --nseg;
       }
       seg[nseg++] = {k, k, par};
+      top = std::max(top, k);
     }
     prev = k;
     connected = true;

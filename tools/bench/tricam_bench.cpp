@@ -322,6 +322,18 @@ void BM_Fuse(benchmark::State& st, const Scene* s) {
   setCommonCounters(st, *s, allocs, countColoured(cloud), occl[0], occl[1]);
 }
 
+
+// Counters of a baseline run: the points each camera judged occluded (in front, inside its image, not visible).
+void reportBaseline(benchmark::State& st, const Scene& s, const CvCamera (&cams)[2], const std::vector<std::uint8_t> (&vis)[2],
+                    const std::vector<float> (&zc)[2], const std::vector<cv::Point2f> (&px)[2], long allocs,
+                    const pcl::PointCloud<pcl::PointXYZRGBA>& cloud) {
+  long occl[2] = {0, 0};
+  for (int c = 0; c < 2; ++c)
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      occl[c] += !vis[c][i] && zc[c][i] > 0.0f && std::isfinite(s.z[i]) && inImage(px[c][i], cams[c].width, cams[c].height);
+  setCommonCounters(st, s, allocs, countColoured(cloud), occl[0], occl[1]);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // BM_BaselineProjectPoints: cv::projectPoints per camera, a min-depth z-buffer at colour resolution (one
 // pixel per point), a depth test with 1 % tolerance, bilinear colour from the left camera or, if the point
@@ -372,11 +384,7 @@ void BM_BaselineProjectPoints(benchmark::State& st, const Scene* s) {
     benchmark::DoNotOptimize(cloud.points.data());
     benchmark::ClobberMemory();
   }
-  long occl[2] = {0, 0};
-  for (int c = 0; c < 2; ++c)
-    for (std::size_t i = 0; i < n; ++i)
-      occl[c] += !vis[c][i] && zc[c][i] > 0.0f && std::isfinite(s->z[i]) && inImage(px[c][i], cams[c].width, cams[c].height);
-  setCommonCounters(st, *s, allocs, countColoured(cloud), occl[0], occl[1]);
+  reportBaseline(st, *s, cams, vis, zc, px, allocs, cloud);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -425,11 +433,7 @@ void BM_BaselineRegisterDepth(benchmark::State& st, const Scene* s) {
     benchmark::DoNotOptimize(cloud.points.data());
     benchmark::ClobberMemory();
   }
-  long occl[2] = {0, 0};
-  for (int c = 0; c < 2; ++c)
-    for (std::size_t i = 0; i < n; ++i)
-      occl[c] += !vis[c][i] && zc[c][i] > 0.0f && std::isfinite(s->z[i]) && inImage(px[c][i], cams[c].width, cams[c].height);
-  setCommonCounters(st, *s, allocs, countColoured(cloud), occl[0], occl[1]);
+  reportBaseline(st, *s, cams, vis, zc, px, allocs, cloud);
 }
 
 }  // namespace

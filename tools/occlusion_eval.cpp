@@ -23,11 +23,6 @@ struct Row {
   tricam::MiddleburyResult result;
 };
 
-void printRow(const Row& r) {
-  std::printf("  %-24s  P %.4f  R %.4f  F1 %.4f   | not visible F1 %.4f\n", r.label.c_str(), r.result.occlusion.precision(),
-              r.result.occlusion.recall(), r.result.occlusion.f1(), r.result.not_visible.f1());
-}
-
 std::string label(const tricam::OcclusionParams& p) {
   std::ostringstream s;
   s << tricam::toString(p.method);
@@ -95,7 +90,7 @@ int main(int argc, char** argv) {
 
     const bool json = args.has("json");
     std::ostream& out = json ? std::cerr : std::cout;
-    if (!json || true) {
+    {  // the human-readable report: stdout, or stderr when stdout carries the JSON
       out << "scene " << scene.name << " (" << scene.width << "x" << scene.height << "): "
           << main_result.occlusion.tp + main_result.occlusion.fn << " occluded pixels (match on the image), "
           << main_result.off_image.tp + main_result.off_image.fn << " whose match falls off the image\n";

@@ -30,6 +30,7 @@ add_subdirectory(filters)   # the occlusion kernel (no dependencies) and the PCL
 add_subdirectory(grabber)   # camera/rig model, mapping, fusion, point types
 add_subdirectory(filters/pcl)
 add_subdirectory(tools)
+add_subdirectory(tools/view) # tricam-view: offscreen inspection (PCL visualization, VTK)
 if(TRICAM_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
 endif()

@@ -14,3 +14,13 @@ target_link_libraries(tricam_pcl PUBLIC tricam_core pcl_common)
 
 install(TARGETS tricam_core tricam_pcl EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The virtual rig: ray casting (BVH), scene files, the SR4000 and CCD models and exact ground truth.
+add_library(tricam_sim src/sim/raycast.cpp src/sim/mesh_io.cpp src/sim/scene.cpp src/sim/tof_sensor.cpp
+                       src/sim/color_sensor.cpp src/sim/virtual_rig.cpp)
+add_library(tricam::sim ALIAS tricam_sim)
+set_target_properties(tricam_sim PROPERTIES EXPORT_NAME sim)
+target_link_libraries(tricam_sim PUBLIC tricam_core Eigen3::Eigen opencv_core
+                                 PRIVATE opencv_imgcodecs opencv_imgproc pcl_io pcl_common)
+install(TARGETS tricam_sim EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

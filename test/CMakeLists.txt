@@ -48,3 +48,6 @@ add_test(NAME package.find_package_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer-work)
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 900)
+
+add_subdirectory(sim)
+add_subdirectory(view)

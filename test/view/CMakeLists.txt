@@ -1,0 +1,1 @@
+# placeholder: tricam-view tests (issue 7)

@@ -1,0 +1,1 @@
+# placeholder: tricam-view (issue 7)

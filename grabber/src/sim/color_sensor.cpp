@@ -1,1 +1,86 @@
-// placeholder
+// tricam — virtual rig: the CCD model (see sensors.h and ColorParams).
+#include <tricam/sim/sensors.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "random.h"
+
+namespace tricam {
+namespace sim {
+
+namespace {
+constexpr int kLutSize = 4096;  // linear intensity [0, 1] in 4096 steps → 8-bit gamma-encoded
+}
+
+ColorSensor::ColorSensor(const CameraModel& model, const ColorParams& params) : model_(model), params_(params) {
+  const int w = model.width, h = model.height, n = params.supersample;
+  rays_.resize(static_cast<std::size_t>(w) * h * n * n);
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      for (int sy = 0; sy < n; ++sy) {
+        for (int sx = 0; sx < n; ++sx) {
+          Eigen::Vector3f d;
+          if (!rayThrough(static_cast<float>(c + (sx + 0.5) / n - 0.5), static_cast<float>(r + (sy + 0.5) / n - 0.5), d))
+            d = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+          rays_[((static_cast<std::size_t>(r) * w + c) * n + sy) * n + sx] = d;
+        }
+      }
+    }
+  }
+  gamma_lut_.resize(kLutSize + 1);
+  for (int i = 0; i <= kLutSize; ++i)
+    gamma_lut_[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(static_cast<double>(i) / kLutSize, 1.0 / params.gamma)));
+}
+
+bool ColorSensor::rayThrough(float u, float v, Eigen::Vector3f& dir) const {
+  double x = 0, y = 0;
+  if (!model_.pixelToNormalized(u, v, x, y)) return false;
+  dir = Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), 1.f).normalized();
+  return true;
+}
+
+Eigen::Vector3f ColorSensor::shade(const Hit& hit, const Material& m, const Light& light, const Eigen::Vector3f& ray_dir) {
+  (void)ray_dir;
+  Eigen::Vector3f albedo;
+  float nir = 0;
+  m.sample(hit.uv, hit.primitive, albedo, nir);
+  const float lambert = std::max(0.f, hit.normal.dot(light.direction));
+  return albedo * (light.ambient + light.diffuse * lambert);
+}
+
+void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneObject>& objects,
+                         const Eigen::Isometry3f& cam_to_world, const Light& light, std::uint64_t seed, int frame,
+                         std::uint64_t stream, cv::Mat& out, int row_begin, int row_end) const {
+  const int w = model_.width, n = params_.supersample, nn = n * n;
+  const Eigen::Matrix3f R = cam_to_world.linear();
+  const float gain = static_cast<float>(params_.gain) / static_cast<float>(nn);
+  const float sigma = static_cast<float>(params_.noise_sigma);
+  Ray ray;
+  ray.origin = cam_to_world.translation();
+  Hit hit;
+  for (int r = row_begin; r < row_end; ++r) {
+    std::uint8_t* row = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < w; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * w + c;
+      Eigen::Vector3f lin = Eigen::Vector3f::Zero();
+      for (int s = 0; s < nn; ++s) {
+        const Eigen::Vector3f& d = rays_[i * nn + s];
+        if (!std::isfinite(d.x())) continue;
+        ray.dir = R * d;
+        if (geometry.intersect(ray, hit)) lin += shade(hit, objects[hit.object].material, light, ray.dir);
+      }
+      lin *= gain;
+      for (int ch = 0; ch < 3; ++ch) {
+        const float v = std::clamp(lin[ch], 0.f, 1.f);
+        float enc = gamma_lut_[static_cast<int>(v * kLutSize + 0.5f)];
+        if (sigma > 0) enc += sigma * rnd::normalFast(rnd::key(seed, frame, i * 3 + ch, 100 + stream));
+        row[3 * c + (2 - ch)] = static_cast<std::uint8_t>(std::clamp(std::lround(enc), 0l, 255l));
+      }
+    }
+  }
+}
+
+}  // namespace sim
+}  // namespace tricam

@@ -31,6 +31,7 @@ add_subdirectory(grabber)   # camera/rig model, mapping, fusion, point types
 add_subdirectory(filters/pcl)
 add_subdirectory(tools)
 add_subdirectory(tools/view) # tricam-view: offscreen inspection (PCL visualization, VTK)
+add_subdirectory(tools/calibrate) # tricam-calibrate: checkerboard calibration of the rig
 if(TRICAM_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
 endif()

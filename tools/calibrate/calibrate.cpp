@@ -1,0 +1,324 @@
+// tricam-calibrate: checkerboard calibration of the rig (intrinsics per camera, poses w.r.t. the reference).
+#include <glob.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <tricam/calibration.h>
+#include <tricam/cli.h>
+
+namespace {
+
+const char* kUsage =
+    "usage: tricam-calibrate --board COLSxROWS --square METRES --images NAME=GLOB --images NAME=GLOB [...]\n"
+    "                        [--reference NAME] [--out rig.yaml] [--json] [--joint] [--tof-distance GLOB]\n"
+    "       tricam-calibrate --recording DIR ...   (not yet supported)\n"
+    "  Calibrates every camera from checkerboard images (COLSxROWS inner corners, e.g. 9x6), then each camera's\n"
+    "  pose relative to the reference camera (default: the first named; it becomes the rig's ToF entry).\n"
+    "  Images of the same index (sorted glob order) across cameras are simultaneous captures.\n"
+    "  --joint         refine all intrinsics and poses together (bundle adjustment) after the pairwise step\n"
+    "  --tof-distance  distance images of the reference (ToF) camera, same order as its --images (32-bit float\n"
+    "                  TIFF/EXR in metres or 16-bit PNG in millimetres): fits a constant distance offset\n"
+    "  --out           write the rig file (Rig::save YAML) the grabber loads\n"
+    "  --json          one JSON object on stdout (the report then goes to stderr)\n";
+
+struct CameraInput {
+  std::string name, glob;
+  std::vector<std::string> files;
+};
+
+std::vector<std::string> globFiles(const std::string& pattern) {
+  glob_t g{};
+  const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
+  std::vector<std::string> out;
+  if (rc == 0)
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  globfree(&g);
+  return out;  // glob() sorts
+}
+
+tricam::calib::Board parseBoard(const tricam::cli::Args& args) {
+  if (!args.has("board")) throw tricam::cli::UsageError("--board COLSxROWS is required (inner corners, e.g. 9x6)");
+  if (!args.has("square")) throw tricam::cli::UsageError("--square METRES is required (side of one square)");
+  const std::string b = args.get("board");
+  int c = 0, r = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(b.c_str(), "%d%c%d%c", &c, &x, &r, &rest) != 3 || (x != 'x' && x != 'X'))
+    throw tricam::cli::UsageError("--board: expected COLSxROWS inner corners such as 9x6, got '" + b + "'");
+  tricam::calib::Board board{cv::Size(c, r), args.getDouble("square", 0)};
+  if (!(board.square > 0)) throw tricam::cli::UsageError("--square: expected a positive size in metres");
+  board.validate();
+  return board;
+}
+
+std::vector<CameraInput> parseImages(const tricam::cli::Args& args) {
+  std::vector<CameraInput> cams;
+  std::set<std::string> names;
+  for (const std::string& spec : args.getAll("images")) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw tricam::cli::UsageError("--images: expected NAME=GLOB, got '" + spec + "'");
+    CameraInput c{spec.substr(0, eq), spec.substr(eq + 1), {}};
+    if (!names.insert(c.name).second) throw tricam::cli::UsageError("--images: camera '" + c.name + "' named twice");
+    c.files = globFiles(c.glob);
+    if (c.files.empty()) throw std::runtime_error("--images " + spec + ": no file matches " + c.glob);
+    cams.push_back(std::move(c));
+  }
+  if (cams.size() < 2) throw tricam::cli::UsageError("give at least two cameras, each as --images NAME=GLOB");
+  for (const auto& c : cams)
+    if (c.files.size() != cams[0].files.size())
+      throw std::runtime_error("--images " + cams[0].name + "=" + cams[0].glob + " matches " +
+                               std::to_string(cams[0].files.size()) + " files but --images " + c.name + "=" + c.glob +
+                               " matches " + std::to_string(c.files.size()) +
+                               "; images of the same index are simultaneous, so every camera needs as many");
+  return cams;
+}
+
+/// A progress bar on stderr when it is a terminal.
+class Progress {
+ public:
+  explicit Progress(std::size_t total) : total_(total), tty_(isatty(STDERR_FILENO) != 0) {}
+  void step(const std::string& label) {
+    ++done_;
+    if (!tty_) return;
+    const int width = 30, filled = static_cast<int>(width * done_ / total_);
+    std::fprintf(stderr, "\rdetecting corners [%s%s] %zu/%zu %-40.40s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done_, total_, label.c_str());
+    if (done_ == total_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::size_t total_, done_ = 0;
+  bool tty_;
+};
+
+std::vector<tricam::calib::CameraViews> detectAll(const std::vector<CameraInput>& cams,
+                                                  const tricam::calib::Board& board) {
+  std::size_t total = 0;
+  for (const auto& c : cams) total += c.files.size();
+  Progress progress(total);
+  std::vector<tricam::calib::CameraViews> out;
+  for (const auto& c : cams) {
+    tricam::calib::CameraViews v;
+    v.name = c.name;
+    for (const std::string& f : c.files) {
+      const cv::Mat img = cv::imread(f, cv::IMREAD_GRAYSCALE);
+      if (img.empty()) throw std::runtime_error(f + ": cannot read the image");
+      v.labels.push_back(f);
+      v.sizes.push_back(img.size());
+      v.corners.push_back(tricam::calib::detectCorners(img, board));
+      progress.step(f);
+    }
+    v.imageSize();  // sizes must agree within a camera (throws naming the files)
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<cv::Mat> loadDistances(const std::string& pattern, std::size_t expected, const std::string& ref) {
+  const std::vector<std::string> files = globFiles(pattern);
+  if (files.size() != expected)
+    throw std::runtime_error("--tof-distance " + pattern + " matches " + std::to_string(files.size()) +
+                             " files but camera '" + ref + "' has " + std::to_string(expected) + " images");
+  std::vector<cv::Mat> out;
+  for (const std::string& f : files) {
+    cv::Mat d = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+    if (d.empty()) throw std::runtime_error(f + ": cannot read the distance image");
+    if (d.depth() == CV_16U) d.convertTo(d, CV_32F, 1e-3);  // millimetres
+    else if (d.depth() == CV_32F) d = d.reshape(1);
+    else throw std::runtime_error(f + ": expected a 32-bit float (metres) or 16-bit (millimetres) distance image");
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+double rotationDeg(const tricam::Pose& p) {
+  const auto r = p.rvec();
+  return std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * 180.0 / M_PI;
+}
+
+struct Report {
+  const tricam::calib::RigCalibration& cal;
+  const std::vector<tricam::calib::CameraViews>& views;
+  const std::vector<tricam::calib::PairCalibration>& fixed_pairs;  // before the joint refinement
+  const std::optional<tricam::calib::DistanceOffsetFit>& offset;
+  const tricam::calib::Board& board;
+};
+
+void printText(std::ostream& out, const Report& r) {
+  const auto& cal = r.cal;
+  out << "board " << r.board.corners.width << "x" << r.board.corners.height << ", square " << r.board.square
+      << " m; reference camera '" << cal.cameras[cal.reference].name << "'\n";
+  for (std::size_t c = 0; c < cal.cameras.size(); ++c) {
+    const auto& cc = cal.cameras[c];
+    const auto& m = cc.model;
+    out << "camera '" << cc.name << "' (" << m.width << "x" << m.height << "): RMS " << fmt("%.4f", cc.rms)
+        << " px over " << cc.views.size() << " of " << r.views[c].size() << " views\n";
+    out << "  fx " << fmt("%.3f", m.fx) << "  fy " << fmt("%.3f", m.fy) << "  cx " << fmt("%.3f", m.cx) << "  cy "
+        << fmt("%.3f", m.cy) << "  k1 " << fmt("%.5f", m.dist[0]) << "  k2 " << fmt("%.5f", m.dist[1]) << "  p1 "
+        << fmt("%.5f", m.dist[2]) << "  p2 " << fmt("%.5f", m.dist[3]) << "  k3 " << fmt("%.5f", m.dist[4])
+        << (cal.joint ? "  (after joint refinement)" : "") << "\n";
+    for (std::size_t k = 0; k < cc.views.size(); ++k)
+      out << "    view " << cc.views[k] << "  " << fmt("%.4f", cc.view_rms[k]) << " px  " << r.views[c].labels[cc.views[k]]
+          << "\n";
+    for (const auto& d : cc.dropped)
+      out << "    dropped view " << d.view << "  " << r.views[c].labels[d.view] << ": " << d.reason << "\n";
+  }
+  auto printPair = [&](const tricam::calib::PairCalibration& p, const char* what) {
+    out << "pair '" << p.reference << "' -> '" << p.camera << "' (" << what << "): stereo RMS " << fmt("%.4f", p.rms)
+        << " px, epipolar error " << fmt("%.4f", p.epipolar_error) << " px (one-way "
+        << fmt("%.4f", 0.5 * p.epipolar_error) << " px) over " << p.views.size() << " views\n";
+    out << "  t [" << fmt("%.5f", p.pose.t[0]) << ", " << fmt("%.5f", p.pose.t[1]) << ", " << fmt("%.5f", p.pose.t[2])
+        << "] m (baseline " << fmt("%.5f", std::hypot(p.pose.t[0], p.pose.t[1], p.pose.t[2])) << " m), rotation "
+        << fmt("%.3f", rotationDeg(p.pose)) << " deg\n";
+  };
+  for (std::size_t k = 0; k < cal.pairs.size(); ++k) {
+    const auto& p = cal.pairs[k];
+    if (cal.joint) printPair(r.fixed_pairs[k], "intrinsics fixed");
+    printPair(p, cal.joint ? "joint refinement" : "intrinsics fixed");
+    for (std::size_t i = 0; i < p.views.size(); ++i)
+      out << "    view " << p.views[i] << "  " << fmt("%.4f", p.view_rms[i]) << " px\n";
+    for (const auto& s : p.skipped) out << "    skipped view " << s.view << ": " << s.reason << "\n";
+  }
+  if (cal.joint) {
+    out << "joint refinement: RMS " << fmt("%.4f", cal.joint_rms) << " px over all cameras (";
+    for (std::size_t c = 0; c < cal.cameras.size(); ++c)
+      out << (c ? ", " : "") << cal.cameras[c].name << " " << fmt("%.4f", cal.camera_joint_rms[c]);
+    out << ")\n";
+  }
+  if (r.offset)
+    out << "ToF distance offset " << fmt("%.5f", r.offset->offset) << " m (measured - true, residual RMS "
+        << fmt("%.5f", r.offset->residual_rms) << " m, " << r.offset->pixels
+        << " pixels); the rig file has no field for it: subtract it from the distances\n";
+}
+
+void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
+  const auto& cal = r.cal;
+  tricam::cli::Json j(os);
+  j.beginObject();
+  j.beginObject("board").value("cols", r.board.corners.width).value("rows", r.board.corners.height);
+  j.value("square", r.board.square).endObject();
+  j.value("reference", cal.cameras[cal.reference].name).value("joint", cal.joint);
+  j.beginObject("cameras");
+  for (std::size_t c = 0; c < cal.cameras.size(); ++c) {
+    const auto& cc = cal.cameras[c];
+    const auto& m = cc.model;
+    j.beginObject(cc.name).value("rms", cc.rms).value("width", m.width).value("height", m.height);
+    j.value("fx", m.fx).value("fy", m.fy).value("cx", m.cx).value("cy", m.cy);
+    j.beginArray("distortion");
+    for (double d : m.dist) j.value("", d);
+    j.endArray();
+    if (cal.joint) j.value("joint_rms", cal.camera_joint_rms[c]);
+    j.beginArray("views");
+    for (std::size_t k = 0; k < cc.views.size(); ++k)
+      j.beginObject().value("index", cc.views[k]).value("file", r.views[c].labels[cc.views[k]]).value("rms", cc.view_rms[k]).endObject();
+    j.endArray().beginArray("dropped");
+    for (const auto& d : cc.dropped)
+      j.beginObject().value("index", d.view).value("file", r.views[c].labels[d.view]).value("reason", d.reason).endObject();
+    j.endArray().endObject();
+  }
+  j.endObject();
+  j.beginObject("pairs");
+  for (std::size_t k = 0; k < cal.pairs.size(); ++k) {
+    const auto& p = cal.pairs[k];
+    j.beginObject(p.camera).value("reference", p.reference).value("rms", p.rms);
+    j.value("epipolar_error", p.epipolar_error).value("epipolar_error_one_way", 0.5 * p.epipolar_error);
+    if (cal.joint)
+      j.value("rms_fixed_intrinsics", r.fixed_pairs[k].rms)
+          .value("epipolar_error_fixed_intrinsics", r.fixed_pairs[k].epipolar_error);
+    j.beginArray("t");
+    for (double t : p.pose.t) j.value("", t);
+    j.endArray().beginArray("rvec");
+    for (double v : p.pose.rvec()) j.value("", v);
+    j.endArray().beginArray("views");
+    for (std::size_t i = 0; i < p.views.size(); ++i)
+      j.beginObject().value("index", p.views[i]).value("rms", p.view_rms[i]).endObject();
+    j.endArray().beginArray("skipped");
+    for (const auto& s : p.skipped) j.beginObject().value("index", s.view).value("reason", s.reason).endObject();
+    j.endArray().endObject();
+  }
+  j.endObject();
+  if (cal.joint) j.value("joint_rms", cal.joint_rms);
+  if (r.offset)
+    j.beginObject("tof_distance_offset")
+        .value("offset", r.offset->offset)
+        .value("residual_rms", r.offset->residual_rms)
+        .value("pixels", r.offset->pixels)
+        .endObject();
+  if (!out_path.empty()) j.value("out", out_path);
+  j.endObject();
+  os << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tricam;
+  try {
+    cli::Args args(argc, argv, {"json", "joint", "help"},
+                   {"board", "square", "images", "reference", "out", "recording", "tof-distance"});
+    if (args.has("help")) {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (args.has("recording"))
+      throw cli::UsageError("--recording " + args.get("recording") +
+                            ": calibrating from a recording (issue 4) is not yet supported; give the images of "
+                            "each camera with --images NAME=GLOB");
+    if (!args.positional().empty()) throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
+    const calib::Board board = parseBoard(args);
+    const std::vector<CameraInput> inputs = parseImages(args);
+    std::size_t reference = 0;
+    if (args.has("reference")) {
+      while (reference < inputs.size() && inputs[reference].name != args.get("reference")) ++reference;
+      if (reference == inputs.size())
+        throw cli::UsageError("--reference " + args.get("reference") + ": no camera of that name among --images");
+    }
+    const std::vector<calib::CameraViews> views = detectAll(inputs, board);
+
+    calib::RigCalibration cal = calib::calibrateRig(views, reference, board);
+    const std::vector<calib::PairCalibration> fixed_pairs = cal.pairs;
+    if (args.has("joint")) {
+      calib::refineJointly(cal, views, board);
+      cal.rig.validate("calibration result");
+    }
+    std::optional<calib::DistanceOffsetFit> offset;
+    if (args.has("tof-distance")) {
+      const auto& ref = cal.cameras[reference];
+      const std::vector<cv::Mat> dist = loadDistances(args.get("tof-distance"), views[reference].size(), ref.name);
+      std::vector<const Pose*> poses;
+      for (std::size_t v = 0; v < dist.size(); ++v) poses.push_back(ref.boardPose(v));
+      offset = calib::fitTofDistanceOffset(ref.model, board, dist, poses);
+    }
+    const std::string out_path = args.get("out");
+    if (!out_path.empty()) cal.rig.save(out_path);
+
+    const bool json = args.has("json");
+    std::ostream& text = json ? std::cerr : std::cout;
+    const Report report{cal, views, fixed_pairs, offset, board};
+    printText(text, report);
+    text << (out_path.empty() ? std::string("rig not written (no --out)") : "rig written to " + out_path) << "\n";
+    if (json) printJson(std::cout, report, out_path);
+    return 0;
+  } catch (const cli::UsageError& e) {
+    std::cerr << "tricam-calibrate: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "tricam-calibrate: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,200 @@
+// tricam — checkerboard calibration of the rig (Zhang's method): corner detection, per-camera intrinsics,
+// each camera's pose relative to a reference camera, an optional joint refinement and the ToF distance offset.
+//
+// Pure functions on images and corner lists: no file or console I/O (tricam-calibrate does that). Errors
+// that the user can fix (board not found, too few views, image sizes that differ within a camera) throw
+// CalibrationError with a message naming the camera and the files (the `labels` of CameraViews).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <tricam/camera.h>
+#include <tricam/rig.h>
+
+namespace tricam::calib {
+
+/** \brief A problem with the calibration input; the message names the camera and the files concerned. */
+class CalibrationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/** \brief A planar checkerboard.
+ *
+ * Board frame: origin at the first inner corner, x along a row of inner corners, y along a column, z = 0 on
+ * the board (into the board seen from the front). Corner k sits at (k % cols, k / cols) · square, the order
+ * of cv::findChessboardCorners. The square between corners 0, 1, cols and cols + 1 is the *dark* one: the
+ * detector reverses the corner order when it finds it light, so that every camera numbers the corners of the
+ * same physical board alike. This needs cols + rows odd (e.g. 9×6); with cols + rows even a board looks the
+ * same after a half turn and the numbering is ambiguous (rejected by validate()).
+ */
+struct Board {
+  cv::Size corners;    ///< inner corners, columns × rows (e.g. 9×6)
+  double square = 0;   ///< side of one square, metres
+
+  /// Throws CalibrationError unless cols, rows ≥ 2, cols ≠ rows, cols + rows odd and square > 0.
+  void validate() const;
+  /// Corner positions in the board frame, metres (z = 0), in detection order.
+  std::vector<cv::Point3f> objectPoints() const;
+};
+
+/// Corners of one image, pixels (OpenCV convention: the centre of pixel (0, 0) is at (0, 0)).
+using Corners = std::vector<cv::Point2f>;
+
+/** \brief Corner detection settings. */
+struct DetectionOptions {
+  /// Images whose larger side is below this (pixels) are upsampled before detection (the 176×144 ToF
+  /// amplitude image); corners are refined on the upsampled image and scaled back.
+  int upsample_below = 400;
+  int upsample_factor = 4;   ///< with INTER_CUBIC
+  /// Try cv::findChessboardCornersSB when the classic detector fails.
+  bool sector_based_fallback = true;
+};
+
+/** \brief Finds the board's inner corners in one 8-bit image (grey or BGR), refined to subpixel.
+ *
+ * Classic detector (adaptive threshold, normalised image) then cornerSubPix with a window sized from the
+ * corner spacing; the sector-based detector as a fallback. The corner order is normalised (see Board).
+ * \return the corners in original-image pixels, or nullopt if the board was not found. */
+std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, const DetectionOptions& opts = {});
+
+/** \brief Everything one camera saw: per view (index = capture index, simultaneous across cameras) a label
+ * for messages (the file name), the image size and the detected corners (nullopt: board not found). */
+struct CameraViews {
+  std::string name;
+  std::vector<std::string> labels;
+  std::vector<cv::Size> sizes;
+  std::vector<std::optional<Corners>> corners;
+
+  std::size_t size() const { return labels.size(); }
+  /// Throws CalibrationError if the three vectors differ in length or the image sizes differ (naming a
+  /// file of each size); returns the common image size.
+  cv::Size imageSize() const;
+};
+
+/// A view left out of a calibration, and why ("board not found", "outlier: RMS 2.1 px > 3 × median 0.3 px").
+struct DroppedView {
+  std::size_t view = 0;
+  std::string reason;
+};
+
+/** \brief Settings of the per-camera (intrinsic) calibration. */
+struct IntrinsicsOptions {
+  /// Views with a reprojection RMS above outlier_factor × median are dropped (worst first, one at a time,
+  /// recalibrating in between); never below outlier_floor pixels, and never below min_views views.
+  double outlier_factor = 3.0;
+  double outlier_floor = 0.1;  ///< px; keeps noise-free synthetic data from losing views
+  std::size_t min_views = 3;
+};
+
+/** \brief Result of calibrating one camera on its own. */
+struct CameraCalibration {
+  std::string name;
+  CameraModel model;                ///< k1 k2 p1 p2 k3
+  double rms = 0;                   ///< px, over the views used
+  std::vector<std::size_t> views;   ///< the views used (indices into CameraViews)
+  std::vector<double> view_rms;     ///< px, per used view
+  std::vector<Pose> board_poses;    ///< board → camera, per used view (x_cam = R x_board + t, metres)
+  std::vector<DroppedView> dropped; ///< board not found, or outlier
+
+  /// Board pose of view `view`, or nullptr if the view was not used.
+  const Pose* boardPose(std::size_t view) const;
+};
+
+/** \brief Zhang calibration of one camera (cv::calibrateCamera, k1 k2 p1 p2 k3): first with k3 fixed at 0,
+ * then with all five coefficients from that start (stable with the SR4000's strong barrel distortion).
+ * Throws CalibrationError naming the files if the board was found nowhere or fewer than min_views are left. */
+CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& board, const IntrinsicsOptions& opts = {});
+
+/** \brief Pose of one camera relative to the reference camera and the stereo errors of the pair. */
+struct PairCalibration {
+  std::string reference, camera;
+  Pose pose;                         ///< reference → camera: x_cam = R x_ref + t (metres)
+  double rms = 0;                    ///< px: stereo reprojection RMS over both cameras' corners
+  /// px: per corner, the distance to the epipolar line of its partner in the other image plus the same the
+  /// other way round, averaged over corners, on undistorted corners — the number OpenCV's stereo_calib
+  /// sample prints as "average epipolar err". The mean one-way distance is half of it.
+  double epipolar_error = 0;
+  std::vector<std::size_t> views;    ///< views where both cameras' corners were used
+  std::vector<double> view_rms;      ///< px, per view (both cameras)
+  std::vector<DroppedView> skipped;  ///< views one of the two cameras could not contribute, and why
+};
+
+/** \brief cv::stereoCalibrate with CALIB_FIX_INTRINSIC over the views both cameras used for their intrinsics.
+ * Throws CalibrationError naming both cameras if they share fewer than `min_views` views. */
+PairCalibration calibratePair(const CameraViews& ref_views, const CameraCalibration& ref, const CameraViews& cam_views,
+                              const CameraCalibration& cam, const Board& board, std::size_t min_views = 3);
+
+/** \brief Mean epipolar error (see PairCalibration::epipolar_error) of corresponding corners in two cameras.
+ * Corners are undistorted to the pinhole image of each camera; F = K_b⁻ᵀ [t]ₓ R K_a⁻¹ with a_to_b = (R, t). */
+double epipolarError(const CameraModel& a, const CameraModel& b, const Pose& a_to_b, const std::vector<Corners>& pa,
+                     const std::vector<Corners>& pb);
+
+/** \brief Reprojection RMS (px) of corners given a model and board → camera poses, one per view. */
+double reprojectionRms(const CameraModel& model, const Board& board, const std::vector<Pose>& board_poses,
+                       const std::vector<Corners>& corners);
+
+/** \brief Settings of calibrateRig. */
+struct RigOptions {
+  IntrinsicsOptions intrinsics;
+  std::size_t min_pair_views = 3;
+  /// Joint refinement: a bundle adjustment over every camera's intrinsics, every camera's pose w.r.t. the
+  /// reference and every view's board pose, minimising all cameras' reprojection errors together (for two
+  /// cameras the problem cv::stereoCalibrate solves without CALIB_FIX_INTRINSIC).
+  bool joint = false;
+};
+
+/** \brief The whole rig: per-camera results, per-pair results (one per non-reference camera, in the order
+ * of `cameras`) and the rig (the reference camera as `rig.tof`, the others as `rig.cameras`). */
+struct RigCalibration {
+  std::vector<CameraCalibration> cameras;  ///< same order as the input
+  std::size_t reference = 0;
+  std::vector<PairCalibration> pairs;
+  bool joint = false;
+  double joint_rms = 0;                    ///< px, over all cameras' corners (joint only)
+  std::vector<double> camera_joint_rms;    ///< px, per camera after the joint refinement (joint only)
+  Rig rig;
+};
+
+/** \brief Calibrates every camera, then each camera relative to `reference` (then optionally jointly).
+ * Needs at least two cameras with the same number of views. */
+RigCalibration calibrateRig(const std::vector<CameraViews>& cameras, std::size_t reference, const Board& board,
+                            const RigOptions& opts = {});
+
+/** \brief Joint refinement (bundle adjustment, Levenberg–Marquardt) of an existing rig calibration in place:
+ * intrinsics (fx fy cx cy k1 k2 p1 p2 k3) of every camera, poses of the non-reference cameras and one board
+ * pose per view seen by any camera used. Updates `cal.cameras[i].model`, `cal.pairs` (pose, rms,
+ * epipolar_error, view_rms), `cal.joint_rms`, `cal.camera_joint_rms` and `cal.rig`. */
+void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras, const Board& board);
+
+/** \brief Result of the ToF distance-offset fit: measured = true + offset. */
+struct DistanceOffsetFit {
+  double offset = 0;        ///< metres (median of measured − true radial distance)
+  double residual_rms = 0;  ///< metres, after removing the offset
+  std::size_t pixels = 0;   ///< pixels used
+};
+
+/** \brief Fits a constant offset of the ToF radial distance against the board planes.
+ *
+ * For each view with a distance image (CV_32F, radial distance along the pixel's ray in metres; ≤ 0 or
+ * non-finite = invalid) and the board pose in the ToF frame (from the ToF's own calibration, e.g.
+ * CameraCalibration::boardPose), every pixel whose ray meets the board inside the rectangle of inner corners
+ * (edge pixels, which mix board and background, are excluded) contributes measured − true distance.
+ * Views are matched by index; a view with an empty image or no pose is skipped.
+ * Throws CalibrationError if no pixel could be used. */
+DistanceOffsetFit fitTofDistanceOffset(const CameraModel& tof, const Board& board, const std::vector<cv::Mat>& distance,
+                                       const std::vector<const Pose*>& board_to_tof);
+
+/// Pose from an OpenCV rotation (3×3 or Rodrigues 3×1) and translation (3×1), any float type.
+Pose poseFromCv(const cv::Mat& rotation, const cv::Mat& t);
+/// 3×3 intrinsic matrix and 1×5 distortion of a model.
+cv::Matx33d cameraMatrix(const CameraModel& m);
+cv::Mat distortion(const CameraModel& m);
+
+}  // namespace tricam::calib

@@ -1,0 +1,117 @@
+// Checkerboard corner detection: upsampling of small images, subpixel refinement, a canonical corner order.
+#include <tricam/calibration.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace tricam::calib {
+
+void Board::validate() const {
+  const int c = corners.width, r = corners.height;
+  if (c < 2 || r < 2)
+    throw CalibrationError("board: expected at least 2×2 inner corners, got " + std::to_string(c) + "x" +
+                           std::to_string(r));
+  if (c == r || (c + r) % 2 == 0)
+    throw CalibrationError("board " + std::to_string(c) + "x" + std::to_string(r) +
+                           ": the corner numbering is ambiguous (a half turn maps the board onto itself); use a "
+                           "board whose inner-corner counts have an odd sum, e.g. 9x6");
+  if (!(square > 0) || !std::isfinite(square))
+    throw CalibrationError("board: expected a positive square size in metres, got " + std::to_string(square));
+}
+
+std::vector<cv::Point3f> Board::objectPoints() const {
+  std::vector<cv::Point3f> pts;
+  pts.reserve(static_cast<std::size_t>(corners.area()));
+  for (int j = 0; j < corners.height; ++j)
+    for (int i = 0; i < corners.width; ++i)
+      pts.emplace_back(static_cast<float>(i * square), static_cast<float>(j * square), 0.f);
+  return pts;
+}
+
+namespace {
+
+cv::Mat toGrey8(const cv::Mat& image) {
+  if (image.empty()) throw CalibrationError("detectCorners: empty image");
+  if (image.depth() != CV_8U) throw CalibrationError("detectCorners: expected an 8-bit image");
+  if (image.channels() == 1) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+/// Smallest distance between neighbouring corners along rows and columns (pixels).
+double cornerSpacing(const Corners& c, cv::Size pattern) {
+  double best = 1e30;
+  for (int j = 0; j < pattern.height; ++j)
+    for (int i = 0; i < pattern.width; ++i) {
+      const cv::Point2f p = c[j * pattern.width + i];
+      if (i + 1 < pattern.width) best = std::min(best, cv::norm(c[j * pattern.width + i + 1] - p));
+      if (j + 1 < pattern.height) best = std::min(best, cv::norm(c[(j + 1) * pattern.width + i] - p));
+    }
+  return best;
+}
+
+void refineSubpixel(const cv::Mat& grey, Corners& c, cv::Size pattern) {
+  // Half-window well inside half a square, so that the window never reaches a neighbouring corner.
+  const int half = std::clamp(static_cast<int>(0.35 * cornerSpacing(c, pattern)), 2, 11);
+  cv::cornerSubPix(grey, c, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 40, 1e-3));
+}
+
+/// Mean intensity around the centre of the square whose corners are a, b, c, d.
+double squareMean(const cv::Mat& grey, cv::Point2f a, cv::Point2f b, cv::Point2f c, cv::Point2f d, double spacing) {
+  const cv::Point2f centre = (a + b + c + d) * 0.25f;
+  const int half = std::max(1, static_cast<int>(0.15 * spacing));
+  cv::Mat patch;
+  cv::getRectSubPix(grey, cv::Size(2 * half + 1, 2 * half + 1), centre, patch, CV_32F);
+  return cv::mean(patch)[0];
+}
+
+/** Puts the corners into the canonical order of Board: (1) the board's x (along a row) and y (along a
+ * column) axes form a right-handed pair in the image (u right, v down), as they do for a board seen from
+ * the front with z pointing away from the camera — otherwise each row is reversed; (2) the square between
+ * corners 0, 1, cols, cols + 1 is darker than its neighbour between 1, 2, cols + 1, cols + 2 — otherwise the
+ * order is reversed (a half turn). */
+void canonicalOrder(const cv::Mat& grey, Corners& c, cv::Size pattern) {
+  const int w = pattern.width;
+  const cv::Point2f ex = c[w - 1] - c[0], ey = c[c.size() - w] - c[0];
+  if (ex.x * ey.y - ex.y * ey.x < 0)
+    for (int j = 0; j < pattern.height; ++j) std::reverse(c.begin() + j * w, c.begin() + (j + 1) * w);
+  const double spacing = cornerSpacing(c, pattern);
+  const double first = squareMean(grey, c[0], c[1], c[w], c[w + 1], spacing);
+  const double next = squareMean(grey, c[1], c[2], c[w + 1], c[w + 2], spacing);
+  if (first > next) std::reverse(c.begin(), c.end());
+}
+
+}  // namespace
+
+std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, const DetectionOptions& opts) {
+  const cv::Mat grey = toGrey8(image);
+  const int scale =
+      std::max(grey.cols, grey.rows) < opts.upsample_below ? std::max(1, opts.upsample_factor) : 1;
+  cv::Mat work = grey;
+  if (scale > 1) cv::resize(grey, work, cv::Size(), scale, scale, cv::INTER_CUBIC);
+
+  Corners c;
+  bool found = cv::findChessboardCorners(work, board.corners, c,
+                                         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+  if (found) {
+    refineSubpixel(work, c, board.corners);
+  } else if (opts.sector_based_fallback) {
+    found = cv::findChessboardCornersSB(work, board.corners, c,
+                                        cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE |
+                                            cv::CALIB_CB_ACCURACY);
+  }
+  if (!found || c.size() != static_cast<std::size_t>(board.corners.area())) return std::nullopt;
+  canonicalOrder(work, c, board.corners);
+  if (scale > 1) {
+    // cv::resize puts the centre of destination pixel x at source (x + 0.5) / scale − 0.5.
+    for (auto& p : c) p = (p + cv::Point2f(0.5f, 0.5f)) / static_cast<float>(scale) - cv::Point2f(0.5f, 0.5f);
+  }
+  return c;
+}
+
+}  // namespace tricam::calib

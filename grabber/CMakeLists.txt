@@ -5,6 +5,11 @@ set_target_properties(tricam_core PROPERTIES EXPORT_NAME core)
 target_include_directories(tricam_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tricam_core PUBLIC tricam_occlusion PRIVATE opencv_core)
+# The kernels have AVX2 / AVX-512 copies (function target attributes, runtime dispatch) that must give the
+# same bits as the baseline code: no contraction of a*b+c into FMA, which GCC does by default in C++ (even
+# with -std=c++17) as soon as a target has FMA, and AVX-512F implies it.
+set_source_files_properties(src/mapping.cpp src/fusion.cpp src/visibility.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # PCL-facing: the registered point type and organized cloud builders.
 add_library(tricam_pcl src/cloud.cpp)

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
@@ -142,6 +143,71 @@ TEST(Projector, FarOutsideFovDoesNotFoldBackIntoImage) {
   // Also with the SR4000 model, which never folds: far outside is outside.
   const Projector sr(sr4000Model(), Pose());
   EXPECT_EQ(sr.projectPoint(3.0f, 0.0f, 1.0f, u, v, zc), kOutside);
+}
+
+// The batch projection (vectorized, with AVX2 / AVX-512 copies picked at run time; TRICAM_SIMD=sse2 or avx2
+// caps the level) gives exactly the bits of projectPoint, for planar and strided input, every kind of
+// invalid point, and sizes that are not a multiple of any vector width or of the internal chunk.
+TEST(Projector, BatchIsBitIdenticalToProjectPoint) {
+  const Pose pose = Pose::fromRvecTvec({0.01, -0.02, 0.015}, {0.06, -0.01, 0.02});
+  CameraModel undistorted = colourModel();
+  undistorted.dist = {0, 0, 0, 0, 0};
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const CameraModel& m : {colourModel(), undistorted}) {
+    const Projector proj(m, pose);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> dxy(-1.5f, 1.5f), dz(-0.5f, 4.0f), pick(0.0f, 1.0f);
+    const int n = 1000 + 3;
+    std::vector<float> pts(4 * n);  // x, y, z, padding: also read with stride 4
+    const float specials[] = {kNaN, inf, -inf, 0.0f, -0.0f, 1e-7f, -1e-7f, 3e38f, -3e38f, 1e-30f};
+    for (int i = 0; i < n; ++i) {
+      float z = dz(rng);
+      float x = dxy(rng) * std::abs(z), y = dxy(rng) * std::abs(z);
+      const float r = pick(rng);
+      const float sp = specials[static_cast<std::size_t>(pick(rng) * 10) % 10];
+      if (r < 0.05f) x = sp;
+      else if (r < 0.10f) y = sp;
+      else if (r < 0.15f) z = sp;
+      else if (r < 0.18f) x = y = z = sp;
+      pts[4 * i] = x;
+      pts[4 * i + 1] = y;
+      pts[4 * i + 2] = z;
+      pts[4 * i + 3] = kNaN;
+    }
+    std::vector<float> X(n), Y(n), Z(n);
+    for (int i = 0; i < n; ++i) {
+      X[i] = pts[4 * i];
+      Y[i] = pts[4 * i + 1];
+      Z[i] = pts[4 * i + 2];
+    }
+    XyzView planar;
+    planar.x = X.data();
+    planar.y = Y.data();
+    planar.z = Z.data();
+    planar.width = n;
+    planar.height = 1;
+    XyzView strided = planar;
+    strided.x = &pts[0];
+    strided.y = &pts[1];
+    strided.z = &pts[2];
+    strided.stride = 4;
+    for (const XyzView& view : {planar, strided})
+      for (int len : {n, 7, 1}) {
+        XyzView part = view;
+        part.width = len;
+        std::vector<float> u(len), v(len), zc(len);
+        std::vector<std::uint8_t> st(len);
+        proj.project(part, u.data(), v.data(), zc.data(), st.data());
+        for (int i = 0; i < len; ++i) {
+          float uu, vv, zz;
+          const std::uint8_t s = proj.projectPoint(X[i], Y[i], Z[i], uu, vv, zz);
+          ASSERT_EQ(st[i], s) << i;
+          ASSERT_EQ(std::memcmp(&u[i], &uu, 4), 0) << i << ": " << u[i] << " vs " << uu;
+          ASSERT_EQ(std::memcmp(&v[i], &vv, 4), 0) << i << ": " << v[i] << " vs " << vv;
+          ASSERT_EQ(std::memcmp(&zc[i], &zz, 4), 0) << i << ": " << zc[i] << " vs " << zz;
+        }
+      }
+  }
 }
 
 TEST(RayTable, DistanceGivesPointOnOwnPixel) {

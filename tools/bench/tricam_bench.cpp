@@ -12,7 +12,11 @@
 //                     made by the measured calls, averaged over the iterations. BM_Fuse must report 0.
 //   coloured          points that got a colour in the last frame
 //   occl_L, occl_R    points that project into the left (right) image but were judged hidden there
-//   items_per_second  ToF points per second
+//   items_per_second  ToF points per second (BM_Stage*: point-camera pairs)
+//
+// BM_StageProject, BM_StageDetect and BM_StageCloud time parts of BM_Fuse on their own (projection into both
+// cameras, the default detector on both, toPointCloud); what BM_Fuse takes beyond their sum is the colour
+// passes. Run only the comparison with --benchmark_filter='BM_Fuse|BM_Baseline'.
 
 #include <malloc.h>
 
@@ -323,6 +327,59 @@ void BM_Fuse(benchmark::State& st, const Scene* s) {
 }
 
 
+// ---------------------------------------------------------------------------------------------------------
+// Stages of BM_Fuse, to see where its time goes (not part of the comparison): the projection into both
+// cameras, the default detector on both cameras' precomputed projections, and toPointCloud.
+// ---------------------------------------------------------------------------------------------------------
+void BM_StageProject(benchmark::State& st, const Scene* s) {
+  std::vector<tricam::CameraVisibility> cams;
+  for (const auto& cc : s->rig.cameras) cams.emplace_back(cc.model, cc.pose, s->rig.tof.fx);
+  const tricam::OcclusionParams p;
+  for (auto& c : cams) c.reserve(s->x.size(), p);
+  for (auto _ : st) {
+    for (auto& c : cams) c.compute(s->xyz, p, false);
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(2 * s->x.size()));
+}
+
+void BM_StageDetect(benchmark::State& st, const Scene* s) {
+  std::vector<tricam::CameraVisibility> cams;
+  for (const auto& cc : s->rig.cameras) cams.emplace_back(cc.model, cc.pose, s->rig.tof.fx);
+  const tricam::OcclusionParams p;
+  std::vector<std::uint8_t> status[2];
+  for (int c = 0; c < 2; ++c) {
+    cams[c].reserve(s->x.size(), p);
+    cams[c].compute(s->xyz, p, false);
+    status[c] = cams[c].status();
+  }
+  // The key footprint CameraVisibility uses (one ToF pixel in colour pixels along the rows).
+  const float fp = 2.0f * static_cast<float>(0.5 * (s->rig.cameras[0].model.fx / s->rig.tof.fx));
+  for (auto _ : st) {
+    for (int c = 0; c < 2; ++c) {
+      std::copy(cams[c].status().begin(), cams[c].status().end(), status[c].begin());
+      tricam::detectOcclusionScan(cams[c].u().data(), cams[c].v().data(), cams[c].depth().data(), status[c].data(),
+                                  s->width, s->height, cams[c].plan(), p, fp);
+    }
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(2 * s->x.size()));
+}
+
+void BM_StageCloud(benchmark::State& st, const Scene* s) {
+  tricam::Fuser fuser(s->rig);
+  tricam::FusedFrame out;
+  fuser.allocate(out);
+  fuser.fuse(s->xyz, s->views, out);
+  pcl::PointCloud<pcl::PointXYZRGBA> cloud(static_cast<std::uint32_t>(s->width), static_cast<std::uint32_t>(s->height));
+  for (auto _ : st) {
+    tricam::toPointCloud(s->xyz, out, cloud);
+    benchmark::DoNotOptimize(cloud.points.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+
 // Counters of a baseline run: the points each camera judged occluded (in front, inside its image, not visible).
 void reportBaseline(benchmark::State& st, const Scene& s, const CvCamera (&cams)[2], const std::vector<std::uint8_t> (&vis)[2],
                     const std::vector<float> (&zc)[2], const std::vector<cv::Point2f> (&px)[2], long allocs,
@@ -461,6 +518,12 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("BM_BaselineProjectPoints/" + s->label).c_str(), BM_BaselineProjectPoints, s)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_BaselineRegisterDepth/" + s->label).c_str(), BM_BaselineRegisterDepth, s)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_StageProject/" + s->label).c_str(), BM_StageProject, s)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_StageDetect/" + s->label).c_str(), BM_StageDetect, s)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_StageCloud/" + s->label).c_str(), BM_StageCloud, s)
         ->Unit(benchmark::kMicrosecond);
   }
   benchmark::Initialize(&argc, argv);

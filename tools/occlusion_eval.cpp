@@ -6,6 +6,7 @@
 
 #include <tricam/cli.h>
 #include <tricam/eval.h>
+#include <tricam/scene_eval.h>
 
 namespace {
 
@@ -14,8 +15,12 @@ const char* kUsage =
     "                             [--alpha A] [--json] [--plot F.png]\n"
     "                             [--dilation N] [--margin M] [--min-parallax P] [--connect C] [--tolerance T]\n"
     "                             [--guard G] [--quantize] [--outliers FRACTION [--seed S]]\n"
+    "       tricam-occlusion-eval --scene FILE [--frames N] [--method ...] [--alpha A] [--json] [--plot F.png]\n"
+    "                             [--include-mixed] [--threads T] [detector options as above]\n"
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
-    "  camera to its right). Without --method it runs the default detector (improved).\n";
+    "  camera to its right), or per colour camera on the virtual rig's exact ground truth, where it also\n"
+    "  reports the ghost-colour and coverage fractions after two-camera compensation. Without --method it\n"
+    "  runs the default detector (improved).\n";
 
 struct Row {
   std::string label;
@@ -31,18 +36,148 @@ std::string label(const tricam::OcclusionParams& p) {
   return s.str();
 }
 
+void writeSceneResult(tricam::cli::Json& j, const tricam::SceneEvalResult& r) {
+  j.beginArray("cameras");
+  for (std::size_t c = 0; c < r.occlusion.size(); ++c) {
+    j.beginObject()
+        .value("name", r.camera_names[c])
+        .value("precision", r.occlusion[c].precision())
+        .value("recall", r.occlusion[c].recall())
+        .value("f1", r.occlusion[c].f1())
+        .value("occluded_points", static_cast<double>(r.occlusion[c].tp + r.occlusion[c].fn))
+        .value("f1_not_visible", r.not_visible[c].f1())
+        .endObject();
+  }
+  j.endArray();
+  j.value("f1_min", r.f1Min()).value("ghost_fraction", r.ghostFraction()).value("coverage_fraction", r.coverageFraction());
+}
+
+std::string sceneLine(const std::string& name, const tricam::SceneEvalResult& r) {
+  std::ostringstream s;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "  %-16s", name.c_str());
+  s << buf;
+  for (std::size_t c = 0; c < r.occlusion.size(); ++c) {
+    std::snprintf(buf, sizeof buf, " | %-5s P %.4f R %.4f F1 %.4f", r.camera_names[c].c_str(), r.occlusion[c].precision(),
+                  r.occlusion[c].recall(), r.occlusion[c].f1());
+    s << buf;
+  }
+  std::snprintf(buf, sizeof buf, " | ghost %.4f%% coverage %.4f\n", 100 * r.ghostFraction(), r.coverageFraction());
+  s << buf;
+  return s.str();
+}
+
+/// --scene: every detector on the same rendered frames of the virtual rig.
+int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chosen) {
+  using namespace tricam;
+  const sim::Scene scene = sim::Scene::load(args.get("scene"));
+  sim::VirtualRig rig(scene, args.getInt("threads", 2));
+  const int frames = args.getInt("frames", scene.frames);
+  if (frames < 1) throw cli::UsageError("--frames must be at least 1");
+  const bool mixed = args.has("include-mixed");
+  std::cerr << "rendering " << frames << " frame sets of " << scene.name << " ...\n";
+  const std::vector<RenderedFrame> data = renderFrames(rig, frames);
+  auto score = [&](const OcclusionParams& p) {
+    FusionOptions o;
+    o.occlusion = p;
+    return evaluateScene(rig, data, o, mixed);
+  };
+  const SceneEvalResult main_result = score(chosen);
+  OcclusionParams paper;
+  paper.method = OcclusionMethod::kPaper;
+  paper.alpha = 0.5f;
+  const SceneEvalResult paper05 = score(paper);
+  OcclusionParams zbuf;
+  zbuf.method = OcclusionMethod::kZBuffer;
+  const SceneEvalResult zres = score(zbuf);
+  OcclusionParams none;
+  none.method = OcclusionMethod::kNone;
+  const SceneEvalResult nres = score(none);
+  std::vector<double> alphas;
+  std::vector<SceneEvalResult> sweep_paper, sweep_improved;
+  OcclusionParams improved = chosen;
+  improved.method = OcclusionMethod::kImproved;
+  for (int k = 0; k <= 10; ++k) {
+    alphas.push_back(k / 10.0);
+    paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
+    sweep_paper.push_back(score(paper));
+    sweep_improved.push_back(score(improved));
+  }
+
+  const bool json = args.has("json");
+  std::ostream& out = json ? std::cerr : std::cout;
+  out << "scene " << scene.name << ": " << frames << " frames, " << main_result.valid << " scored points"
+      << (mixed ? " (mixed pixels included: " : " (mixed pixels excluded: ") << main_result.mixed << ")\n";
+  out << sceneLine("selected " + label(chosen), main_result) << sceneLine("paper a=0.5", paper05)
+      << sceneLine("zbuffer", zres) << sceneLine("none", nres);
+  out << "alpha sweep (occlusion F1, lowest camera):\n  alpha | paper  | improved\n";
+  for (std::size_t k = 0; k < alphas.size(); ++k) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "  %.1f   | %.4f | %.4f\n", alphas[k], sweep_paper[k].f1Min(), sweep_improved[k].f1Min());
+    out << buf;
+  }
+  if (args.has("plot")) {
+    std::vector<cli::Series> series;
+    const unsigned colours[2][2] = {{0xd62728, 0xff9896}, {0x1f77b4, 0xaec7e8}};
+    for (int m = 0; m < 2; ++m) {
+      const auto& sw = m == 0 ? sweep_paper : sweep_improved;
+      for (std::size_t c = 0; c < main_result.camera_names.size() && c < 2; ++c) {
+        cli::Series s{std::string(m == 0 ? "paper " : "improved ") + main_result.camera_names[c], alphas, {}, colours[m][c]};
+        for (const auto& r : sw) s.y.push_back(r.occlusion[c].f1());
+        series.push_back(s);
+      }
+    }
+    cli::Series z{"zbuffer (min)", alphas, std::vector<double>(alphas.size(), zres.f1Min()), 0x7f7f7f};
+    series.push_back(z);
+    cli::writeLinePlot(args.get("plot"), "Occlusion F1 vs alpha - virtual rig " + scene.name, "alpha", "F1", series);
+    out << "plot written to " << args.get("plot") << "\n";
+  }
+  if (json) {
+    cli::Json j(std::cout);
+    j.beginObject();
+    j.value("scene", scene.name).value("frames", frames).value("include_mixed", mixed);
+    j.value("method", toString(chosen.method)).value("alpha", chosen.alpha);
+    j.value("scored_points", static_cast<double>(main_result.valid)).value("mixed_points", static_cast<double>(main_result.mixed));
+    writeSceneResult(j, main_result);
+    j.beginObject("paper_alpha_0_5");
+    writeSceneResult(j, paper05);
+    j.endObject();
+    j.beginObject("zbuffer");
+    writeSceneResult(j, zres);
+    j.endObject();
+    j.beginObject("none");
+    writeSceneResult(j, nres);
+    j.endObject();
+    j.beginArray("sweep");
+    for (std::size_t k = 0; k < alphas.size(); ++k) {
+      for (int m = 0; m < 2; ++m) {
+        const SceneEvalResult& r = m == 0 ? sweep_paper[k] : sweep_improved[k];
+        j.beginObject().value("method", m == 0 ? "paper" : "improved").value("alpha", alphas[k]).value("f1_min", r.f1Min());
+        j.beginArray("f1");
+        for (const Scores& s : r.occlusion) j.value("", s.f1());
+        j.endArray();
+        j.endObject();
+      }
+    }
+    j.endArray();
+    j.endObject();
+    std::cout << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed"});
+    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
-    if (!args.has("middlebury")) throw cli::UsageError("--middlebury DIR is required");
-    if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
+    if (args.has("scene") && args.has("middlebury")) throw cli::UsageError("give --scene or --middlebury, not both");
+    if (!args.has("scene") && !args.has("middlebury")) throw cli::UsageError("--middlebury DIR or --scene FILE is required");
     OcclusionParams chosen;  // the default detector
     if (args.has("method")) chosen.method = parseOcclusionMethod(args.get("method"));
     chosen.alpha = static_cast<float>(args.getDouble("alpha", chosen.alpha));
@@ -55,6 +190,8 @@ int main(int argc, char** argv) {
     if (args.has("quantize")) chosen.quantize = true;
     if (args.has("no-quantize")) chosen.quantize = false;
     validate(chosen);
+    if (args.has("scene")) return runScene(args, chosen);
+    if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
     MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
     if (args.has("outliers")) {
       const std::size_t k = injectNearOutliers(scene, args.getDouble("outliers", 0), args.getInt("seed", 1));

@@ -21,7 +21,7 @@ inline float wrap01(float x) { return x - std::floor(x); }
 /// the square, cheap and monotonic).
 Eigen::Vector3f sampleTexture(const cv::Mat& tex, float u, float v) {
   const float x = wrap01(u) * tex.cols - 0.5f;
-  const float y = (1.f - wrap01(v)) * tex.rows - 0.5f;  // v = 0 at the bottom of the image
+  const float y = wrap01(v) * tex.rows - 0.5f;  // v = 0 at the image's first row
   int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   const float fx = x - x0, fy = y - y0;
   auto wrapi = [](int i, int n) { return ((i % n) + n) % n; };
@@ -413,7 +413,7 @@ Scene Scene::load(const std::string& path) {
     const Reader t = root.child("tof");
     t.allowOnly({"supersample", "modulation_mhz", "integration_ms", "amplitude_scale", "vignetting_power",
                  "saturation", "amplitude_threshold", "noise", "sigma_ref_m", "amplitude_ref", "background",
-                 "fpn_sigma_m", "outlier_fraction", "multipath_gain", "mixed_depth_m"});
+                 "fpn_sigma_m", "outlier_fraction", "multipath_gain", "mixed_depth_m", "denoise"});
     TofParams& p = s.tof;
     p.supersample = t.integer("supersample", p.supersample, 1);
     p.modulation_mhz = t.number("modulation_mhz", p.modulation_mhz);
@@ -425,6 +425,7 @@ Scene Scene::load(const std::string& path) {
     p.saturation = t.number("saturation", p.saturation);
     p.amplitude_threshold = t.number("amplitude_threshold", p.amplitude_threshold);
     p.noise = t.integer("noise", p.noise ? 1 : 0, 0) != 0;
+    p.denoise = t.integer("denoise", p.denoise ? 1 : 0, 0) != 0;
     p.sigma_ref_m = t.number("sigma_ref_m", p.sigma_ref_m);
     p.amplitude_ref = t.number("amplitude_ref", p.amplitude_ref);
     p.background = t.number("background", p.background);

@@ -35,6 +35,9 @@ void TofFrame::resize(int w, int h) {
   distance.assign(n, 0);
   amplitude.assign(n, 0);
   confidence.assign(n, 0);
+  work_distance.assign(n, kNaN);
+  work_amplitude.assign(n, 0.f);
+  work_coherence.assign(n, 0.f);
 }
 
 float TofFrame::distanceMetres(std::size_t i) const {
@@ -101,7 +104,8 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
       double re = 0, im = 0, sum_amp = 0;
       float dmin = std::numeric_limits<float>::infinity(), dmax = 0;
-      int first_object = -1, hits = 0, misses = 0;
+      int first_object = -1, first_primitive = -1, hits = 0, misses = 0;
+      bool several_faces = false;
       bool mixed = false;
       for (int s = 0; s < nn; ++s) {
         const std::size_t k = i * nn + s;
@@ -112,8 +116,14 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
           ++misses;
           continue;
         }
-        if (hits++ == 0) first_object = hit.object;
-        else if (first_object != hit.object) mixed = true;
+        if (hits++ == 0) {
+          first_object = hit.object;
+          first_primitive = hit.primitive;
+        } else if (first_object != hit.object) {
+          mixed = true;
+        } else if (first_primitive != hit.primitive) {
+          several_faces = true;
+        }
         dmin = std::min(dmin, hit.t);
         dmax = std::max(dmax, hit.t);
         Eigen::Vector3f albedo;
@@ -147,7 +157,10 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
           }
         }
       }
-      if ((hits > 0 && misses > 0) || (hits > 0 && dmax - dmin > params_.mixed_depth_m)) mixed = true;
+      // Mixed: returns from different objects, hits and misses, or — on one object — from different faces
+      // (a box edge, a mesh folding over itself) more than mixed_depth_m apart. One face seen at a grazing
+      // angle spreads in depth too, but it is one continuous surface, not a flying pixel.
+      if ((hits > 0 && misses > 0) || (several_faces && dmax - dmin > params_.mixed_depth_m)) mixed = true;
 
       if (truth) {
         Ray ray;
@@ -177,27 +190,20 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
       }
 
       const double amp = std::sqrt(re * re + im * im) / nn;
-      const double coherence = sum_amp > 0 ? std::sqrt(re * re + im * im) / sum_amp : 0.0;
-      out.x[i] = out.y[i] = out.z[i] = kNaN;
+      out.work_distance[i] = kNaN;
+      out.work_amplitude[i] = static_cast<float>(amp);
+      out.work_coherence[i] = sum_amp > 0 ? static_cast<float>(std::sqrt(re * re + im * im) / sum_amp) : 0.f;
       if (!(amp > 0)) {
-        out.distance[i] = 0;
         out.amplitude[i] = 0;
-        out.confidence[i] = 0;
         continue;
       }
       if (amp > params_.saturation) {
-        out.distance[i] = kSaturatedDistance;
         out.amplitude[i] = static_cast<std::uint16_t>(0x8000 | (kAmplitudeMax << 2));
-        out.confidence[i] = 0;
         continue;
       }
       const int amp_value = std::min(kAmplitudeMax, static_cast<int>(std::lround(amp)));
       out.amplitude[i] = static_cast<std::uint16_t>(amp_value << 2);
-      if (amp < params_.amplitude_threshold) {
-        out.distance[i] = 0;
-        out.confidence[i] = 0;
-        continue;
-      }
+      if (amp < params_.amplitude_threshold) continue;
       double d = std::atan2(im, re) / phase_per_m;  // (−L/2, L/2]
       if (params_.noise) d += sigma(amp) * rnd::normal(rnd::key(seed, frame, i, kNoise));
       if (!fpn_.empty()) d += fpn_[i];
@@ -205,6 +211,57 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
         d = range_ * rnd::uniform(rnd::key(seed, frame, i, kOutlierValue));
       d = std::fmod(d, range_);
       if (d < 0) d += range_;  // phase wrapping: [0, L)
+      out.work_distance[i] = static_cast<float>(d);
+    }
+  }
+}
+
+void TofSensor::finish(TofFrame& out, int row_begin, int row_end) const {
+  const int w = model_.width, h = model_.height, rad = params_.denoise ? 2 : 0;
+  for (int r = row_begin; r < row_end; ++r) {
+    for (int c = 0; c < w; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * w + c;
+      out.x[i] = out.y[i] = out.z[i] = kNaN;
+      const float amp = out.work_amplitude[i];
+      if (!(amp > 0) || amp < params_.amplitude_threshold) {
+        out.distance[i] = 0;
+        out.confidence[i] = 0;
+        continue;
+      }
+      if (amp > params_.saturation) {
+        out.distance[i] = kSaturatedDistance;
+        out.confidence[i] = 0;
+        continue;
+      }
+      double d = out.work_distance[i];
+      if (!std::isfinite(d)) {
+        out.distance[i] = 0;
+        out.confidence[i] = 0;
+        continue;
+      }
+      if (rad > 0) {
+        // AM_DENOISE_ANF stand-in: a 5 × 5 adaptive neighbourhood filter — neighbours weighted by their
+        // amplitude and by how well their distance agrees with this pixel's (within ~2σ of its own noise),
+        // so that noise on a continuous surface averages out while depth edges stay sharp.
+        const double h2 = 2.0 * std::pow(2.0 * sigma(amp), 2);
+        double sw = 0, sd = 0;
+        for (int dy = -rad; dy <= rad; ++dy) {
+          const int rr = r + dy;
+          if (rr < 0 || rr >= h) continue;
+          for (int dx = -rad; dx <= rad; ++dx) {
+            const int cc = c + dx;
+            if (cc < 0 || cc >= w) continue;
+            const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
+            const double dj = out.work_distance[j];
+            if (!std::isfinite(dj)) continue;
+            const double diff = dj - out.work_distance[i];
+            const double wgt = out.work_amplitude[j] * std::exp(-diff * diff / h2);
+            sw += wgt;
+            sd += wgt * dj;
+          }
+        }
+        if (sw > 0) d = sd / sw;
+      }
       std::uint32_t raw = static_cast<std::uint32_t>(std::lround(d / range_ * 65535.0));
       raw = std::min<std::uint32_t>(raw, 0xFFF4u) & ~3u;
       if (raw == 0) raw = 4;  // 0 means "invalid"; the nearest representable valid distance is one step
@@ -215,7 +272,8 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
       out.z[i] = dq * centre_[i].z();
       // Confidence surrogate: amplitude ramp × phasor coherence² (mixed returns cancel and lose coherence).
       const double ramp = std::clamp((amp - params_.amplitude_threshold) / 1000.0, 0.0, 1.0);
-      out.confidence[i] = static_cast<std::uint16_t>(std::lround(65535.0 * ramp * coherence * coherence));
+      const double coh = out.work_coherence[i];
+      out.confidence[i] = static_cast<std::uint16_t>(std::lround(65535.0 * ramp * coh * coh));
     }
   }
 }

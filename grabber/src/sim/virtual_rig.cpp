@@ -113,6 +113,7 @@ void VirtualRig::render(int frame, FrameSet& out, GroundTruth* truth) {
   parallelRows(tm.height, [&](int r0, int r1) {
     tof_.render(geometry_, scene_.objects, tof_to_world, scene_.seed, frame, out.tof, truth ? &truth->tof : nullptr, r0, r1);
   });
+  parallelRows(tm.height, [&](int r0, int r1) { tof_.finish(out.tof, r0, r1); });
   for (std::size_t c = 0; c < nc; ++c) {
     const CameraModel& m = scene_.rig.cameras[c].model;
     if (out.images[c].rows != m.height || out.images[c].cols != m.width || out.images[c].type() != CV_8UC3)
@@ -152,10 +153,11 @@ void VirtualRig::render(int frame, FrameSet& out, GroundTruth* truth) {
   }
 }
 
-int VirtualRig::objectSeenBy(int camera, float u, float v) const {
+int VirtualRig::objectSeenBy(int camera, int frame, float u, float v) {
   Eigen::Vector3f d;
-  if (!ccds_[camera].rayThrough(u, v, d)) return -1;
-  const Eigen::Isometry3f T = cameraPose(camera, current_frame_ < 0 ? 0 : current_frame_);
+  if (!std::isfinite(u) || !std::isfinite(v) || !ccds_[camera].rayThrough(u, v, d)) return -1;
+  setFrame(frame);
+  const Eigen::Isometry3f T = cameraPose(camera, frame);
   Ray ray;
   ray.origin = T.translation();
   ray.dir = T.linear() * d;

@@ -30,7 +30,7 @@ struct Patch {
 };
 
 /** \brief Surface appearance. The visible albedo is `color`, or `texture` sampled at the hit's uv (scaled by
- * `uv_scale`, wrapped), or a checkerboard when `checker_cols` > 0 (uv split into cols × rows squares, square
+ * `uv_scale`, wrapped; u = 0 at the image's first column, v = 0 at its first row), or a checkerboard when `checker_cols` > 0 (uv split into cols × rows squares, square
  * (0, 0) dark; a white border of `checker_border` in uv units surrounds it). `nir` is the reflectivity at
  * the SR4000's 850 nm, which sets the ToF amplitude; the checker's dark squares use `checker_nir_dark`. */
 struct Material {
@@ -88,6 +88,9 @@ struct TofParams {
   double sigma_ref_m = 0.004;
   double amplitude_ref = 3975.0;    ///< a white wall at 2 m, 10 ms, centre pixel
   double background = 500.0;        ///< B0: ambient plus dark offset (raw units)
+  /// AM_DENOISE_ANF, the SR4000's 5 × 5 adaptive neighbourhood filter, which MESA suggests (and drivers
+  /// set) by default: emulated as an amplitude- and range-weighted average (see TofSensor::finish).
+  bool denoise = true;
   double fpn_sigma_m = 0.0;         ///< fixed-pattern offset per pixel (static for a seed); 0 = off
   double outlier_fraction = 0.0;    ///< fraction of pixels replaced by a random distance; 0 = off
   double multipath_gain = 0.0;      ///< one specular-direction bounce, scaled; 0 = off

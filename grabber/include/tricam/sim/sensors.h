@@ -27,6 +27,9 @@ struct TofFrame {
   double range_m = 5.0;  ///< non-ambiguous range L
   std::vector<float> x, y, z;
   std::vector<std::uint16_t> distance, amplitude, confidence;
+  /// Scratch of the renderer between TofSensor::render and TofSensor::finish (before filtering and
+  /// encoding): distance in metres (NaN = no valid return), amplitude, phasor coherence.
+  std::vector<float> work_distance, work_amplitude, work_coherence;
   void resize(int w, int h);
   /// Decoded radial distance of pixel i in metres (0 when invalid).
   float distanceMetres(std::size_t i) const;
@@ -35,7 +38,8 @@ struct TofFrame {
 /** \brief Exact ground truth for the ToF pixels: the surface point the pixel's centre ray meets (ToF frame,
  * NaN if none), that surface's object index (−1 = none) and albedo (0xFFRRGGBB, encoded as the CCD would
  * show it under ambient + full diffuse light = 1), and whether the pixel's sub-rays straddle a depth edge
- * (a "mixed" or flying pixel: different objects, a miss, or a depth spread above TofParams::mixed_depth_m). */
+ * (a "mixed" or flying pixel: different objects, hits and misses, or different faces of one object more
+ * than TofParams::mixed_depth_m apart). */
 struct TofTruth {
   std::vector<float> x, y, z;
   std::vector<int> object;
@@ -57,11 +61,14 @@ class TofSensor {
   double range() const { return range_; }
   /// The model's distance noise (1σ, metres) at a decoded amplitude value.
   double sigma(double amplitude) const;
-  /// Renders rows [row_begin, row_end) of a frame. `tof_to_world` poses the camera; `objects` gives the
-  /// materials (index = SceneGeometry object index). `truth` may be null.
+  /// Renders rows [row_begin, row_end) of a frame into the scratch buffers and `amplitude`. `tof_to_world`
+  /// poses the camera; `objects` gives the materials (index = SceneGeometry object index). `truth` may be
+  /// null. Call finish() for every row once all rows are rendered.
   void render(const SceneGeometry& geometry, const std::vector<SceneObject>& objects,
               const Eigen::Isometry3f& tof_to_world, std::uint64_t seed, int frame, TofFrame& out,
               TofTruth* truth, int row_begin, int row_end) const;
+  /// Rows [row_begin, row_end): the on-camera filter (TofParams::denoise), 16-bit encoding, xyz, confidence.
+  void finish(TofFrame& out, int row_begin, int row_end) const;
   /// Unit ray of pixel i's centre in the ToF frame.
   Eigen::Vector3f centreRay(std::size_t i) const { return centre_[i]; }
 

@@ -55,8 +55,8 @@ class VirtualRig {
 
   /// Renders frame `frame` (poses at that frame) into `out`; `truth` may be null.
   void render(int frame, FrameSet& out, GroundTruth* truth = nullptr);
-  /// Object that colour camera c sees through its pixel (u, v) in the last rendered frame (−1 = none).
-  int objectSeenBy(int camera, float u, float v) const;
+  /// Object that colour camera c sees through its pixel (u, v) at `frame` (−1 = none).
+  int objectSeenBy(int camera, int frame, float u, float v);
   /// Pose of the ToF camera in the world at `frame`.
   Eigen::Isometry3f tofPose(int frame) const;
   /// Pose of colour camera c in the world at `frame` (camera → world).

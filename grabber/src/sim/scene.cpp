@@ -351,6 +351,13 @@ SceneObject readObject(Reader r, const std::string& dir, int index) {
     const float scale = static_cast<float>(r.number("scale", 1.0));
     if (!(scale > 0)) r.fail("scale", "expected a positive number");
     for (auto& v : mesh.vertices) v *= scale;
+    bool any_area = false;
+    for (const auto& f : mesh.faces) {
+      const Eigen::Vector3f& a = mesh.vertices[f[0]];
+      any_area |= (mesh.vertices[f[1]] - a).cross(mesh.vertices[f[2]] - a).norm() > 1e-12f;
+      if (any_area) break;
+    }
+    if (!any_area) r.fail("mesh", "'" + o.mesh_path + "': every face is degenerate (zero area)");
     s.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
   } else {
     r.fail("type", "expected one of plane, box, sphere, cylinder, mesh; got '" + type + "'");

@@ -1,0 +1,53 @@
+// tricam-view — the 3-D scene independent of VTK: the points to draw and the virtual camera.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <tricam/camera.h>
+#include <tricam/view/categories.h>
+#include <tricam/view/cloud.h>
+
+namespace tricam::view {
+
+/// The finite points of a cloud, interleaved x y z (float) and their colours, ready for VTK without copies.
+struct PointSet {
+  std::vector<float> xyz;
+  std::vector<Rgb> rgb;
+  std::size_t size() const { return rgb.size(); }
+};
+PointSet finitePoints(const Cloud& cloud, const std::vector<Rgb>& colours);
+
+/** \brief A VTK-style camera: eye position, focal point, view-up, vertical view angle, and the window centre
+ * (VTK's shift of the image centre in normalized [-1, 1] viewport units) that puts the principal point where
+ * the intrinsics say. */
+struct CameraSetup {
+  std::array<double, 3> position{0, 0, 0};
+  std::array<double, 3> focal_point{0, 0, 1};
+  std::array<double, 3> view_up{0, -1, 0};
+  double view_angle_deg = 30;
+  double window_center_x = 0, window_center_y = 0;
+};
+
+/// The SR4000 default when no rig is given: 176 × 144, fx = fy = 250, (cx, cy) = (88, 72), no distortion.
+CameraModel defaultTofModel();
+
+/// Default panel size for a pinhole view: the camera's image scaled by the integer ceil(640 / width) when it is
+/// narrower than 640 px (176 × 144 → 704 × 576), else its own size.
+void defaultPanelSize(const CameraModel& model, int& width, int& height);
+
+/** \brief The camera of a pinhole view: centre −Rᵀt, looking along the camera's +z, view-up its −y. The model is
+ * scaled uniformly by s = height / model.height into a width × height panel, centred horizontally
+ * (cx' = (cx + 0.5) s − 0.5 + (width − model.width · s) / 2, cy' = (cy + 0.5) s − 0.5); view angle
+ * 2 atan(height / (2 fy s)); window centre ((width − 1 − 2 cx') / width, (2 cy' − height + 1) / height).
+ * Distortion is not rendered (an ideal pinhole with fy; fx is taken equal to fy). */
+CameraSetup pinholeSetup(const CameraModel& model, const Pose& tof_to_camera, int width, int height);
+
+/** \brief Orbit around `centre`: the ToF's viewing direction (+z, up −y) turned by azimuth about the up axis
+ * and elevation about the right axis; the eye at a distance where a sphere of `radius` fills the 30° view. */
+CameraSetup orbitSetup(const std::array<double, 3>& centre, double radius, double azimuth_deg, double elevation_deg);
+
+/// Centroid and largest distance from it of the finite points of all sets (throws if there are none).
+void boundingSphere(const std::vector<PointSet>& sets, std::array<double, 3>& centre, double& radius);
+
+}  // namespace tricam::view

@@ -57,6 +57,7 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   const Eigen::Matrix3f R = cam_to_world.linear();
   const float gain = static_cast<float>(params_.gain) / static_cast<float>(nn);
   const float sigma = static_cast<float>(params_.noise_sigma);
+  const std::uint64_t noise_key = rnd::frameKey(seed, static_cast<std::uint64_t>(frame), 100 + stream);
   Ray ray;
   ray.origin = cam_to_world.translation();
   Hit hit;
@@ -72,11 +73,12 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         if (geometry.intersect(ray, hit)) lin += shade(hit, objects[hit.object].material, light, ray.dir);
       }
       lin *= gain;
+      const std::uint64_t pixel_key = rnd::at(noise_key, i);
       for (int ch = 0; ch < 3; ++ch) {
         const float v = std::clamp(lin[ch], 0.f, 1.f);
         float enc = gamma_lut_[static_cast<int>(v * kLutSize + 0.5f)];
-        if (sigma > 0) enc += sigma * rnd::normalFast(rnd::key(seed, frame, i * 3 + ch, 100 + stream));
-        row[3 * c + (2 - ch)] = static_cast<std::uint8_t>(std::clamp(std::lround(enc), 0l, 255l));
+        if (sigma > 0) enc += sigma * rnd::normalFast(pixel_key + static_cast<std::uint64_t>(ch));
+        row[3 * c + (2 - ch)] = static_cast<std::uint8_t>(std::clamp(enc, 0.f, 255.f) + 0.5f);
       }
     }
   }

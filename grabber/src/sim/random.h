@@ -15,8 +15,13 @@ inline std::uint64_t mix(std::uint64_t z) {  // splitmix64 finalizer
   return z ^ (z >> 31);
 }
 
+/// The per-(seed, frame, stream) part of a key, hoisted out of pixel loops; key = at(frameKey(…), index).
+inline std::uint64_t frameKey(std::uint64_t seed, std::uint64_t frame, std::uint64_t stream) {
+  return mix(mix(seed ^ (stream * 0xD1B54A32D192ED03ull)) ^ frame);
+}
+inline std::uint64_t at(std::uint64_t frame_key, std::uint64_t index) { return mix(frame_key ^ index); }
 inline std::uint64_t key(std::uint64_t seed, std::uint64_t frame, std::uint64_t index, std::uint64_t stream) {
-  return mix(mix(mix(seed ^ (stream * 0xD1B54A32D192ED03ull)) ^ frame) ^ index);
+  return at(frameKey(seed, frame, stream), index);
 }
 
 /// Uniform in (0, 1).

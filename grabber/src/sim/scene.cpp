@@ -20,18 +20,19 @@ inline float wrap01(float x) { return x - std::floor(x); }
 /// Bilinear texture lookup (BGR 8-bit) with wrap-around; returns linear RGB in [0, 1] (sRGB-ish decode by
 /// the square, cheap and monotonic).
 Eigen::Vector3f sampleTexture(const cv::Mat& tex, float u, float v) {
-  const float x = wrap01(u) * tex.cols - 0.5f;
+  const float x = wrap01(u) * tex.cols - 0.5f;  // in [−0.5, cols − 0.5)
   const float y = wrap01(v) * tex.rows - 0.5f;  // v = 0 at the image's first row
-  int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const int x0 = static_cast<int>(x + 1.f) - 1, y0 = static_cast<int>(y + 1.f) - 1;  // floor, x > −1
   const float fx = x - x0, fy = y - y0;
-  auto wrapi = [](int i, int n) { return ((i % n) + n) % n; };
-  const int xa = wrapi(x0, tex.cols), xb = wrapi(x0 + 1, tex.cols);
-  const int ya = wrapi(y0, tex.rows), yb = wrapi(y0 + 1, tex.rows);
-  const cv::Vec3b* ra = tex.ptr<cv::Vec3b>(ya);
-  const cv::Vec3b* rb = tex.ptr<cv::Vec3b>(yb);
+  // Wrap-around neighbours without a modulo: x0 ∈ [−1, cols − 1].
+  const int xa = x0 < 0 ? tex.cols - 1 : x0, xb = x0 + 1 >= tex.cols ? 0 : x0 + 1;
+  const int ya = y0 < 0 ? tex.rows - 1 : y0, yb = y0 + 1 >= tex.rows ? 0 : y0 + 1;
+  const std::uint8_t* ra = tex.ptr<std::uint8_t>(ya);
+  const std::uint8_t* rb = tex.ptr<std::uint8_t>(yb);
+  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
   Eigen::Vector3f out;
   for (int c = 0; c < 3; ++c) {
-    const float s = (1 - fy) * ((1 - fx) * ra[xa][c] + fx * ra[xb][c]) + fy * ((1 - fx) * rb[xa][c] + fx * rb[xb][c]);
+    const float s = w00 * ra[3 * xa + c] + w01 * ra[3 * xb + c] + w10 * rb[3 * xa + c] + w11 * rb[3 * xb + c];
     const float lin = s * (1.f / 255.f);
     out[2 - c] = lin * lin;  // BGR → RGB, decode
   }

@@ -9,10 +9,10 @@
 //   in the object frame, built once in add() (binned SAH, leaves of ≤ 4 triangles). Meshes shared between
 //   objects (same TriangleMesh pointer) share one BVH.
 // * A top-level BVH over the objects' world AABBs is rebuilt by build().
-// * Both levels use the same flattened layout: 64-byte interior nodes that hold the boxes of their two
-//   children (one cache line per visit; both slab tests in one SSE pass against a precomputed inverse
-//   direction), traversal with an explicit fixed-size stack, nearest child first. The stack keeps each
-//   deferred child's entry distance so that subtrees behind the current nearest hit are skipped.
+// * Both levels are built as binary SAH trees and collapsed into 4-wide nodes that hold the boxes of their
+//   children (the four slab tests in one SSE pass against a precomputed inverse direction). Traversal uses an
+//   explicit fixed-size stack, nearest child first; the stack keeps each deferred child's entry distance so
+//   that subtrees behind the current nearest hit are skipped. Mesh leaves are 4-wide triangle packets.
 // * The hot loop only records (t, barycentrics, object, primitive); normal, point and uv are computed once
 //   for the final hit.
 // * Exact ties in t are broken towards the lower (object, primitive) so that the BVH and the brute-force
@@ -40,7 +40,10 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr int kMaxLeaf = 4;         ///< triangles (or objects) per BVH leaf
 constexpr int kBins = 16;           ///< SAH bins per axis
 constexpr int kMedianDepth = 48;    ///< below this depth the builder splits at the median (bounds the depth)
-constexpr int kStackSize = 128;     ///< > kMedianDepth + 32 + 1: enough for any tree the builder makes
+/// Traversal stack entries. The binary tree is at most kMedianDepth + 32 deep (median splits below that
+/// depth halve the count); a 4-wide node pushes at most 3 entries per level of the collapsed tree, which is
+/// no deeper than the binary one: 3 · 80 < 256.
+constexpr int kStackSize = 256;
 /// Conservative slab test: the exit distance is enlarged by a few ulps so that rounding in the slab
 /// arithmetic never culls a box the ray actually touches (Ize, "Robust BVH ray traversal", 2013).
 constexpr float kRobustExit = 1.0f + 4.0f * std::numeric_limits<float>::epsilon();
@@ -76,7 +79,7 @@ struct Aabb {
 
 /// The builder's node (one box per node). Interior: count == 0 and `first` is the index of the first of two
 /// adjacent children. Leaf: count > 0 and `first` indexes the first of `count` consecutive primitives.
-/// Traversal uses PairNode (below), converted from these.
+/// Traversal uses WideNode (below), collapsed from these.
 struct Node {
   float lo[3];
   int32_t first;
@@ -246,50 +249,73 @@ class BvhBuilder {
 };
 
 // ---- traversal layout ------------------------------------------------------------------------------------
-/// Traversal node: an interior node holding the boxes of its two children, so that one 64-byte cache line
-/// gives both child tests (done together in SSE). Boxes are stored per axis as (lo₀, lo₁, hi₀, hi₁). A
-/// child reference is a PairNode index (count 0) or a leaf: the first primitive and the count (1 … 4).
-struct alignas(64) PairNode {
-  float box[3][4];
-  int32_t ref[2];
-  int32_t count[2];
+/// Traversal node: the binary SAH tree collapsed to 4 children per node (halving the depth and so the
+/// dependent loads and mispredicted branches per ray). Boxes are SoA, one SSE vector per bound and axis;
+/// the 4 slab tests of a node run together. A child reference is a WideNode index (count 0) or a leaf: the
+/// first primitive (or triangle packet) and the count (1 … 4). Unused slots have bit k of `valid` clear.
+struct alignas(64) WideNode {
+  float lo[3][4];
+  float hi[3][4];
+  int32_t ref[4];
+  int8_t count[4];
+  int32_t valid;
 };
-static_assert(sizeof(PairNode) == 64, "a pair node is one cache line");
+static_assert(sizeof(WideNode) == 128, "a wide node is two cache lines");
 
 /// A flattened BVH ready for traversal.
 struct Tree {
-  std::vector<PairNode> nodes;
+  std::vector<WideNode> nodes;
   Node rootBox{{kInf, kInf, kInf}, 0, {-kInf, -kInf, -kInf}, 0};  ///< bounds of everything (no children)
   int32_t rootRef = 0, rootCount = 0;  ///< the root reference (a leaf when the whole tree is one leaf)
   bool empty = true;
 };
 
-/// Converts the builder's nodes (one box each, children adjacent) into pair nodes.
+/// Collapses the binary interior node `b` into a wide node (recursively); returns its index.
+int32_t collapse(const std::vector<Node>& bin, int32_t b, std::vector<WideNode>& out) {
+  // Start from the two children and repeatedly open the interior child with the largest surface area.
+  int32_t child[4] = {bin[b].first, bin[b].first + 1, -1, -1};
+  int n = 2;
+  auto area = [&](int32_t i) {
+    const Node& c = bin[i];
+    const float ex = c.hi[0] - c.lo[0], ey = c.hi[1] - c.lo[1], ez = c.hi[2] - c.lo[2];
+    return ex * ey + ey * ez + ez * ex;
+  };
+  while (n < 4) {
+    int best = -1;
+    for (int k = 0; k < n; ++k)
+      if (bin[child[k]].count == 0 && (best < 0 || area(child[k]) > area(child[best]))) best = k;
+    if (best < 0) break;
+    const int32_t opened = child[best];
+    child[best] = bin[opened].first;
+    child[n++] = bin[opened].first + 1;
+  }
+  const int32_t self = static_cast<int32_t>(out.size());
+  out.emplace_back();
+  WideNode w{};
+  for (int k = 0; k < 4; ++k) {
+    if (k >= n) continue;  // unused slot: zero box, not valid
+    const Node& c = bin[child[k]];
+    for (int a = 0; a < 3; ++a) {
+      w.lo[a][k] = c.lo[a];
+      w.hi[a][k] = c.hi[a];
+    }
+    w.ref[k] = c.count == 0 ? collapse(bin, child[k], out) : c.first;
+    w.count[k] = static_cast<int8_t>(c.count);
+    w.valid |= 1 << k;
+  }
+  out[self] = w;
+  return self;
+}
+
+/// Converts the builder's binary nodes into the wide traversal tree.
 Tree flatten(const std::vector<Node>& bin) {
   Tree tree;
   if (bin.empty()) return tree;
   tree.empty = false;
-  std::vector<int32_t> index(bin.size(), -1);
-  int32_t next = 0;
-  for (size_t i = 0; i < bin.size(); ++i)
-    if (bin[i].count == 0) index[i] = next++;
-  tree.nodes.resize(next);
-  for (size_t i = 0; i < bin.size(); ++i) {
-    if (bin[i].count != 0) continue;
-    PairNode& pn = tree.nodes[index[i]];
-    for (int k = 0; k < 2; ++k) {
-      const Node& c = bin[bin[i].first + k];
-      for (int a = 0; a < 3; ++a) {
-        pn.box[a][k] = c.lo[a];
-        pn.box[a][2 + k] = c.hi[a];
-      }
-      pn.ref[k] = c.count == 0 ? index[bin[i].first + k] : c.first;
-      pn.count[k] = c.count;
-    }
-  }
+  tree.nodes.reserve(bin.size() / 3 + 1);
   tree.rootBox = bin[0];
-  tree.rootRef = bin[0].count == 0 ? index[0] : bin[0].first;
   tree.rootCount = bin[0].count;
+  tree.rootRef = bin[0].count == 0 ? collapse(bin, 0, tree.nodes) : bin[0].first;
   return tree;
 }
 
@@ -484,7 +510,7 @@ inline bool hitCylinder(const Obj& ob, V3 o, V3 d, float tmin, float tmax, float
 }
 
 #if defined(__SSE2__)
-/// The ray broadcast for the paired box test.
+/// The ray broadcast for the 4-wide box test.
 struct WideRay {
   explicit WideRay(const TRay& r)
       : ox(_mm_set1_ps(r.o.x)), oy(_mm_set1_ps(r.o.y)), oz(_mm_set1_ps(r.o.z)),
@@ -492,37 +518,36 @@ struct WideRay {
   __m128 ox, oy, oz, ix, iy, iz;
 };
 
-/// Tests both children of `n`; returns a bit mask (bit k: child k is hit within [tmin, tmax]) and the
-/// entry distances in tn[0], tn[1].
-inline int testPair(const PairNode& n, const WideRay& r, __m128 tmin, float tmax, float* tn) {
-  // Lanes (0, 1) = slab distances to lo₀, lo₁; lanes (2, 3) = to hi₀, hi₁. Swapping the halves and taking
-  // min / max gives entry (lanes 0, 1) and exit (lanes 0, 1 again) per child, whatever the ray's sign.
-  const __m128 tx = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.box[0]), r.ox), r.ix);
-  const __m128 ty = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.box[1]), r.oy), r.iy);
-  const __m128 tz = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.box[2]), r.oz), r.iz);
-  const __m128 sx = _mm_shuffle_ps(tx, tx, _MM_SHUFFLE(1, 0, 3, 2));
-  const __m128 sy = _mm_shuffle_ps(ty, ty, _MM_SHUFFLE(1, 0, 3, 2));
-  const __m128 sz = _mm_shuffle_ps(tz, tz, _MM_SHUFFLE(1, 0, 3, 2));
-  const __m128 tnear = _mm_max_ps(_mm_max_ps(_mm_min_ps(tx, sx), _mm_min_ps(ty, sy)), _mm_max_ps(_mm_min_ps(tz, sz), tmin));
+/// Slab tests of the 4 children of `n`: returns the mask of children hit within [tmin, tmax] and their
+/// entry distances in tn[0 … 3].
+inline int testWide(const WideNode& n, const WideRay& r, __m128 tmin, float tmax, float* tn) {
+  const __m128 ax = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.lo[0]), r.ox), r.ix);
+  const __m128 bx = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.hi[0]), r.ox), r.ix);
+  const __m128 ay = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.lo[1]), r.oy), r.iy);
+  const __m128 by = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.hi[1]), r.oy), r.iy);
+  const __m128 az = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.lo[2]), r.oz), r.iz);
+  const __m128 bz = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.hi[2]), r.oz), r.iz);
+  const __m128 tnear =
+      _mm_max_ps(_mm_max_ps(_mm_min_ps(ax, bx), _mm_min_ps(ay, by)), _mm_max_ps(_mm_min_ps(az, bz), tmin));
   const __m128 tfar = _mm_mul_ps(
-      _mm_min_ps(_mm_min_ps(_mm_max_ps(tx, sx), _mm_max_ps(ty, sy)), _mm_min_ps(_mm_max_ps(tz, sz), _mm_set1_ps(tmax))),
+      _mm_min_ps(_mm_min_ps(_mm_max_ps(ax, bx), _mm_max_ps(ay, by)), _mm_min_ps(_mm_max_ps(az, bz), _mm_set1_ps(tmax))),
       _mm_set1_ps(kRobustExit));
-  _mm_storel_pi(reinterpret_cast<__m64*>(tn), tnear);
-  return _mm_movemask_ps(_mm_cmple_ps(tnear, tfar)) & 3;
+  _mm_store_ps(tn, tnear);
+  return _mm_movemask_ps(_mm_cmple_ps(tnear, tfar)) & n.valid;
 }
 #else
 struct WideRay {
   explicit WideRay(const TRay& r) : ray(r) {}
   TRay ray;
 };
-inline int testPair(const PairNode& n, const WideRay& w, float tmin, float tmax, float* tn) {
+inline int testWide(const WideNode& n, const WideRay& w, float tmin, float tmax, float* tn) {
   int mask = 0;
-  for (int k = 0; k < 2; ++k) {
-    const Node c{{n.box[0][k], n.box[1][k], n.box[2][k]}, 0, {n.box[0][2 + k], n.box[1][2 + k], n.box[2][2 + k]}, 0};
+  for (int k = 0; k < 4; ++k) {
+    const Node c{{n.lo[0][k], n.lo[1][k], n.lo[2][k]}, 0, {n.hi[0][k], n.hi[1][k], n.hi[2][k]}, 0};
     tn[k] = boxEntry(c, w.ray, tmin, tmax);
     if (tn[k] != kInf) mask |= 1 << k;
   }
-  return mask;
+  return mask & n.valid;
 }
 #endif
 
@@ -538,7 +563,7 @@ struct StackEntry {
 template <class LeafFn>
 inline bool traverse(const Tree& tree, const TRay& r, float tmin, const float& tmax, LeafFn&& leaf) {
   if (tree.empty || boxEntry(tree.rootBox, r, tmin, tmax) == kInf) return false;
-  const PairNode* nodes = tree.nodes.data();
+  const WideNode* nodes = tree.nodes.data();
   const WideRay wr(r);
 #if defined(__SSE2__)
   const __m128 vtmin = _mm_set1_ps(tmin);
@@ -550,20 +575,43 @@ inline bool traverse(const Tree& tree, const TRay& r, float tmin, const float& t
   int32_t ref = tree.rootRef, count = tree.rootCount;
   for (;;) {
     if (count == 0) {
-      const PairNode& n = nodes[ref];
+      const WideNode& n = nodes[ref];
       alignas(16) float tn[4];
-      const int mask = testPair(n, wr, vtmin, tmax, tn);
-      if (mask == 3) {
-        const int nearK = tn[1] < tn[0] ? 1 : 0, farK = 1 - nearK;
-        stack[sp++] = {n.ref[farK], n.count[farK], tn[farK]};
-        ref = n.ref[nearK];
-        count = n.count[nearK];
-        continue;
-      }
+      int mask = testWide(n, wr, vtmin, tmax, tn);
       if (mask != 0) {
-        const int k = mask >> 1;
-        ref = n.ref[k];
-        count = n.count[k];
+        const int k0 = __builtin_ctz(mask);
+        mask &= mask - 1;
+        if (mask == 0) {  // one child hit: descend
+          ref = n.ref[k0];
+          count = n.count[k0];
+          continue;
+        }
+        const int k1 = __builtin_ctz(mask);
+        mask &= mask - 1;
+        if (mask == 0) {  // two: descend into the nearer, defer the other
+          const int nearK = tn[k1] < tn[k0] ? k1 : k0, farK = nearK == k0 ? k1 : k0;
+          stack[sp++] = {n.ref[farK], n.count[farK], tn[farK]};
+          ref = n.ref[nearK];
+          count = n.count[nearK];
+          continue;
+        }
+        // Three or four: push all, sort the pushed entries far → near, and continue with the nearest.
+        const int base = sp;
+        stack[sp++] = {n.ref[k0], n.count[k0], tn[k0]};
+        stack[sp++] = {n.ref[k1], n.count[k1], tn[k1]};
+        for (; mask; mask &= mask - 1) {
+          const int k = __builtin_ctz(mask);
+          stack[sp++] = {n.ref[k], n.count[k], tn[k]};
+        }
+        for (int i = base + 1; i < sp; ++i) {
+          const StackEntry e = stack[i];
+          int j = i;
+          for (; j > base && stack[j - 1].t < e.t; --j) stack[j] = stack[j - 1];
+          stack[j] = e;
+        }
+        const StackEntry& e = stack[--sp];
+        ref = e.ref;
+        count = e.count;
         continue;
       }
     } else if (leaf(ref, count)) {

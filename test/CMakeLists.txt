@@ -51,3 +51,5 @@ set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 900)
 
 add_subdirectory(sim)
 add_subdirectory(view)
+add_subdirectory(calibrate)
+add_subdirectory(grabber)

@@ -18,12 +18,15 @@ namespace {
 
 const char* kUsage =
     "usage: tricam-calibrate --board COLSxROWS --square METRES --images NAME=GLOB --images NAME=GLOB [...]\n"
-    "                        [--reference NAME] [--out rig.yaml] [--json] [--joint] [--tof-distance GLOB]\n"
+    "                        [--reference NAME] [--out rig.yaml] [--json] [--joint] [--k3 auto|free|zero]\n"
+    "                        [--tof-distance GLOB]\n"
     "       tricam-calibrate --recording DIR ...   (not yet supported)\n"
     "  Calibrates every camera from checkerboard images (COLSxROWS inner corners, e.g. 9x6), then each camera's\n"
     "  pose relative to the reference camera (default: the first named; it becomes the rig's ToF entry).\n"
     "  Images of the same index (sorted glob order) across cameras are simultaneous captures.\n"
     "  --joint         refine all intrinsics and poses together (bundle adjustment) after the pairwise step\n"
+    "  --k3            auto (default): estimate k3 only where it lowers a camera's RMS by more than 2 %;\n"
+    "                  free: always; zero: never\n"
     "  --tof-distance  distance images of the reference (ToF) camera, same order as its --images (32-bit float\n"
     "                  TIFF/EXR in metres or 16-bit PNG in millimetres): fits a constant distance offset\n"
     "  --out           write the rig file (Rig::save YAML) the grabber loads\n"
@@ -167,7 +170,9 @@ void printText(std::ostream& out, const Report& r) {
     const auto& cc = cal.cameras[c];
     const auto& m = cc.model;
     out << "camera '" << cc.name << "' (" << m.width << "x" << m.height << "): RMS " << fmt("%.4f", cc.rms)
-        << " px over " << cc.views.size() << " of " << r.views[c].size() << " views\n";
+        << " px over " << cc.views.size() << " of " << r.views[c].size() << " views; k3 "
+        << (cc.k3_free ? "estimated" : "fixed at 0") << " (RMS with k3 = 0: " << fmt("%.4f", cc.rms_k3_zero)
+        << " px)\n";
     out << "  fx " << fmt("%.3f", m.fx) << "  fy " << fmt("%.3f", m.fy) << "  cx " << fmt("%.3f", m.cx) << "  cy "
         << fmt("%.3f", m.cy) << "  k1 " << fmt("%.5f", m.dist[0]) << "  k2 " << fmt("%.5f", m.dist[1]) << "  p1 "
         << fmt("%.5f", m.dist[2]) << "  p2 " << fmt("%.5f", m.dist[3]) << "  k3 " << fmt("%.5f", m.dist[4])
@@ -222,6 +227,7 @@ void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
     j.beginArray("distortion");
     for (double d : m.dist) j.value("", d);
     j.endArray();
+    j.value("k3_free", cc.k3_free).value("rms_k3_zero", cc.rms_k3_zero);
     if (cal.joint) j.value("joint_rms", cal.camera_joint_rms[c]);
     j.beginArray("views");
     for (std::size_t k = 0; k < cc.views.size(); ++k)
@@ -270,7 +276,7 @@ int main(int argc, char** argv) {
   using namespace tricam;
   try {
     cli::Args args(argc, argv, {"json", "joint", "help"},
-                   {"board", "square", "images", "reference", "out", "recording", "tof-distance"});
+                   {"board", "square", "images", "reference", "out", "recording", "tof-distance", "k3"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
@@ -290,7 +296,12 @@ int main(int argc, char** argv) {
     }
     const std::vector<calib::CameraViews> views = detectAll(inputs, board);
 
-    calib::RigCalibration cal = calib::calibrateRig(views, reference, board);
+    calib::RigOptions opts;
+    const std::string k3 = args.get("k3", "auto");
+    if (k3 == "free") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kFree;
+    else if (k3 == "zero") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kZero;
+    else if (k3 != "auto") throw cli::UsageError("--k3: expected auto, free or zero, got '" + k3 + "'");
+    calib::RigCalibration cal = calib::calibrateRig(views, reference, board, opts);
     const std::vector<calib::PairCalibration> fixed_pairs = cal.pairs;
     if (args.has("joint")) {
       calib::refineJointly(cal, views, board);

@@ -42,13 +42,14 @@ CameraModel modelFromCv(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
 
 struct ZhangResult {
   CameraModel model;
-  double rms = 0;
+  double rms = 0, rms_k3_zero = 0;
+  bool k3_free = false;
   std::vector<double> view_rms;
   std::vector<Pose> poses;
 };
 
 ZhangResult runZhang(const CameraViews& views, const std::vector<std::size_t>& used, const Board& board,
-                     cv::Size size) {
+                     cv::Size size, const IntrinsicsOptions& opts) {
   const std::vector<cv::Point3f> obj = board.objectPoints();
   std::vector<std::vector<cv::Point3f>> objs(used.size(), obj);
   std::vector<Corners> imgs;
@@ -56,12 +57,25 @@ ZhangResult runZhang(const CameraViews& views, const std::vector<std::size_t>& u
   cv::Mat K, D, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
-  // Stage 1 without k3 (robust start under strong distortion), stage 2 with all five coefficients.
-  cv::calibrateCamera(objs, imgs, size, K, D, rvecs, tvecs, cv::noArray(), cv::noArray(), per_view,
-                      cv::CALIB_FIX_K3, crit);
+  // Stage 1 without k3 (a robust start under strong distortion), stage 2 with all five coefficients.
   ZhangResult r;
-  r.rms = cv::calibrateCamera(objs, imgs, size, K, D, rvecs, tvecs, cv::noArray(), cv::noArray(), per_view,
-                              cv::CALIB_USE_INTRINSIC_GUESS, crit);
+  r.rms_k3_zero = r.rms = cv::calibrateCamera(objs, imgs, size, K, D, rvecs, tvecs, cv::noArray(), cv::noArray(),
+                                              per_view, cv::CALIB_FIX_K3, crit);
+  if (opts.k3 != IntrinsicsOptions::K3::kZero) {
+    cv::Mat K2 = K.clone(), D2 = D.clone(), per_view2;
+    std::vector<cv::Mat> rvecs2, tvecs2;
+    const double rms2 = cv::calibrateCamera(objs, imgs, size, K2, D2, rvecs2, tvecs2, cv::noArray(), cv::noArray(),
+                                            per_view2, cv::CALIB_USE_INTRINSIC_GUESS, crit);
+    if (opts.k3 == IntrinsicsOptions::K3::kFree || rms2 < (1.0 - opts.k3_min_gain) * r.rms) {
+      r.k3_free = true;
+      r.rms = rms2;
+      K = K2;
+      D = D2;
+      per_view = per_view2;
+      rvecs = rvecs2;
+      tvecs = tvecs2;
+    }
+  }
   r.model = modelFromCv(K, D, size);
   for (std::size_t k = 0; k < used.size(); ++k) {
     r.view_rms.push_back(per_view.at<double>(static_cast<int>(k)));
@@ -145,7 +159,7 @@ CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& boa
                            std::to_string(min_views) + "; the board was found in " + listFiles(views, used) +
                            " but not in " + listFiles(views, missing));
 
-  ZhangResult r = runZhang(views, used, board, size);
+  ZhangResult r = runZhang(views, used, board, size, opts);
   // Outlier views: drop the worst one while it exceeds the threshold, recalibrating in between.
   while (used.size() > min_views) {
     const double med = median(r.view_rms);
@@ -157,7 +171,7 @@ CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& boa
                   opts.outlier_factor, med);
     cal.dropped.push_back({used[worst], reason});
     used.erase(used.begin() + worst);
-    r = runZhang(views, used, board, size);
+    r = runZhang(views, used, board, size, opts);
   }
   std::sort(cal.dropped.begin(), cal.dropped.end(),
             [](const DroppedView& a, const DroppedView& b) { return a.view < b.view; });
@@ -166,6 +180,8 @@ CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& boa
   cal.views = used;
   cal.view_rms = r.view_rms;
   cal.board_poses = r.poses;
+  cal.k3_free = r.k3_free;
+  cal.rms_k3_zero = r.rms_k3_zero;
   return cal;
 }
 

@@ -54,9 +54,9 @@ double cornerSpacing(const Corners& c, cv::Size pattern) {
   return best;
 }
 
-void refineSubpixel(const cv::Mat& grey, Corners& c, cv::Size pattern) {
+void refineSubpixel(const cv::Mat& grey, Corners& c, cv::Size pattern, int scale) {
   // Half-window well inside half a square, so that the window never reaches a neighbouring corner.
-  const int half = std::clamp(static_cast<int>(0.35 * cornerSpacing(c, pattern)), 2, 11);
+  const int half = std::clamp(static_cast<int>(0.35 * cornerSpacing(c, pattern)), 2, 11 * scale);
   cv::cornerSubPix(grey, c, cv::Size(half, half), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 40, 1e-3));
 }
@@ -95,16 +95,27 @@ std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, c
   cv::Mat work = grey;
   if (scale > 1) cv::resize(grey, work, cv::Size(), scale, scale, cv::INTER_CUBIC);
 
+  // Sector-based first on upsampled (small) images, classic + cornerSubPix first on the others: on rendered
+  // 176×144 boards the former is 2–4× more accurate, on OpenCV's 640×480 stereo sample the latter (Zhang RMS
+  // 0.18 px against 0.25 px).
+  const bool sb_first = opts.method == DetectionOptions::Method::kSectorBased ||
+                        (opts.method == DetectionOptions::Method::kAuto && scale > 1);
+  const bool classic_allowed = opts.method != DetectionOptions::Method::kSectorBased;
+  const bool sb_allowed = opts.method != DetectionOptions::Method::kClassic;
+  auto sectorBased = [&](Corners& out) {
+    return cv::findChessboardCornersSB(work, board.corners, out,
+                                       cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+  };
+  auto classic = [&](Corners& out) {
+    if (!cv::findChessboardCorners(work, board.corners, out, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+      return false;
+    refineSubpixel(work, out, board.corners, scale);
+    return true;
+  };
   Corners c;
-  bool found = cv::findChessboardCorners(work, board.corners, c,
-                                         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-  if (found) {
-    refineSubpixel(work, c, board.corners);
-  } else if (opts.sector_based_fallback) {
-    found = cv::findChessboardCornersSB(work, board.corners, c,
-                                        cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE |
-                                            cv::CALIB_CB_ACCURACY);
-  }
+  bool found = sb_first && sectorBased(c);
+  if (!found && classic_allowed) found = classic(c);
+  if (!found && sb_allowed && !sb_first) found = sectorBased(c);
   if (!found || c.size() != static_cast<std::size_t>(board.corners.area())) return std::nullopt;
   canonicalOrder(work, c, board.corners);
   if (scale > 1) {

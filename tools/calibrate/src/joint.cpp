@@ -13,22 +13,25 @@ namespace tricam::calib {
 
 namespace {
 
-constexpr int kIntrinsics = 9;  // fx fy cx cy k1 k2 p1 p2 k3, in the column order of cv::projectPoints' Jacobian
-
 /** Parameter vector layout: [intrinsics of camera 0..C−1][pose ref → camera for each non-reference camera]
- * [pose board → reference for each view any camera used]; poses as (rvec, t). */
+ * [pose board → reference for each view any camera used]; poses as (rvec, t). Intrinsics are
+ * fx fy cx cy k1 k2 p1 p2 [k3] — the column order of cv::projectPoints' Jacobian; k3 only where the camera's
+ * own calibration estimated it (else it stays 0). */
 struct Layout {
   std::size_t cameras = 0, reference = 0;
-  std::vector<std::size_t> views;       // sorted union of the views used
-  std::map<std::size_t, int> view_slot;  // view → index into views
+  std::vector<int> intr_offset, intr_count;  // per camera
+  std::vector<std::size_t> views;            // sorted union of the views used
+  std::map<std::size_t, int> view_slot;      // view → index into views
 
-  int intrinsics(std::size_t c) const { return static_cast<int>(c) * kIntrinsics; }
+  int intrinsics(std::size_t c) const { return intr_offset[c]; }
+  int intrinsicsCount(std::size_t c) const { return intr_count[c]; }
+  int intrinsicsEnd() const { return intr_offset.back() + intr_count.back(); }
   int camPose(std::size_t c) const {
     const std::size_t k = c < reference ? c : c - 1;
-    return static_cast<int>(cameras * kIntrinsics + 6 * k);
+    return intrinsicsEnd() + static_cast<int>(6 * k);
   }
   int boardPose(std::size_t view) const {
-    return static_cast<int>(cameras * kIntrinsics + 6 * (cameras - 1)) + 6 * view_slot.at(view);
+    return intrinsicsEnd() + static_cast<int>(6 * (cameras - 1)) + 6 * view_slot.at(view);
   }
   int size() const { return boardPose(views.back()) + 6; }
 };
@@ -46,12 +49,12 @@ Pose getPose(const cv::Mat& x, int at) {
                             {x.at<double>(at + 3), x.at<double>(at + 4), x.at<double>(at + 5)});
 }
 
-CameraModel getModel(const cv::Mat& x, int at, CameraModel m) {
+CameraModel getModel(const cv::Mat& x, int at, int count, CameraModel m) {
   m.fx = x.at<double>(at);
   m.fy = x.at<double>(at + 1);
   m.cx = x.at<double>(at + 2);
   m.cy = x.at<double>(at + 3);
-  for (int i = 0; i < 5; ++i) m.dist[i] = x.at<double>(at + 4 + i);
+  for (int i = 0; i < 5; ++i) m.dist[i] = 4 + i < count ? x.at<double>(at + 4 + i) : 0.0;
   return m;
 }
 
@@ -76,10 +79,11 @@ class Problem : public cv::LMSolver::Callback {
     }
     int row = 0;
     for (std::size_t c = 0; c < cams_.size(); ++c) {
-      const int in = layout_.intrinsics(c);
+      const int in = layout_.intrinsics(c), ni = layout_.intrinsicsCount(c);
       const cv::Matx33d K(x.at<double>(in), 0, x.at<double>(in + 2), 0, x.at<double>(in + 1), x.at<double>(in + 3),
                           0, 0, 1);
-      const cv::Mat D = x.rowRange(in + 4, in + 9).t();
+      cv::Mat D = cv::Mat::zeros(1, 5, CV_64F);
+      for (int i = 4; i < ni; ++i) D.at<double>(i - 4) = x.at<double>(in + i);
       for (std::size_t v : cams_[c].views) {
         const int bp = layout_.boardPose(v);
         const cv::Mat r1 = x.rowRange(bp, bp + 3), t1 = x.rowRange(bp + 3, bp + 6);
@@ -105,7 +109,7 @@ class Problem : public cv::LMSolver::Callback {
         if (!J.empty()) {
           const int n = static_cast<int>(2 * proj.size());
           cv::Mat block = J.rowRange(row, row + n);
-          pj.colRange(6, 15).copyTo(block.colRange(in, in + kIntrinsics));
+          pj.colRange(6, 6 + ni).copyTo(block.colRange(in, in + ni));
           const cv::Mat jr3 = pj.colRange(0, 3), jt3 = pj.colRange(3, 6);
           if (is_ref) {
             jr3.copyTo(block.colRange(bp, bp + 3));
@@ -138,6 +142,10 @@ void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras,
   Layout L;
   L.cameras = cal.cameras.size();
   L.reference = cal.reference;
+  for (const auto& c : cal.cameras) {
+    L.intr_offset.push_back(L.intr_offset.empty() ? 0 : L.intr_offset.back() + L.intr_count.back());
+    L.intr_count.push_back(c.k3_free ? 9 : 8);
+  }
   std::map<std::string, const PairCalibration*> pair_of;
   for (const auto& p : cal.pairs) pair_of[p.camera] = &p;
   auto refToCam = [&](std::size_t c) { return c == cal.reference ? Pose{} : pair_of.at(cal.cameras[c].name)->pose; };
@@ -161,8 +169,8 @@ void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras,
   cv::Mat x(L.size(), 1, CV_64F);
   for (std::size_t c = 0; c < L.cameras; ++c) {
     const CameraModel& m = cal.cameras[c].model;
-    const double in[kIntrinsics] = {m.fx, m.fy, m.cx, m.cy, m.dist[0], m.dist[1], m.dist[2], m.dist[3], m.dist[4]};
-    for (int i = 0; i < kIntrinsics; ++i) x.at<double>(L.intrinsics(c) + i) = in[i];
+    const double in[9] = {m.fx, m.fy, m.cx, m.cy, m.dist[0], m.dist[1], m.dist[2], m.dist[3], m.dist[4]};
+    for (int i = 0; i < L.intrinsicsCount(c); ++i) x.at<double>(L.intrinsics(c) + i) = in[i];
     if (c != cal.reference) putPose(x, L.camPose(c), refToCam(c));
   }
   for (const auto& [v, p] : board_to_ref) putPose(x, L.boardPose(v), p);
@@ -172,7 +180,7 @@ void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras,
 
   // Write back models and poses, then the per-camera and per-pair errors with the refined parameters.
   for (std::size_t c = 0; c < L.cameras; ++c)
-    cal.cameras[c].model = getModel(x, L.intrinsics(c), cal.cameras[c].model);
+    cal.cameras[c].model = getModel(x, L.intrinsics(c), L.intrinsicsCount(c), cal.cameras[c].model);
   for (auto& p : cal.pairs)
     for (std::size_t c = 0; c < L.cameras; ++c)
       if (cal.cameras[c].name == p.camera) p.pose = getPose(x, L.camPose(c));

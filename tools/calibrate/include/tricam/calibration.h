@@ -53,14 +53,16 @@ struct DetectionOptions {
   /// amplitude image); corners are refined on the upsampled image and scaled back.
   int upsample_below = 400;
   int upsample_factor = 4;   ///< with INTER_CUBIC
-  /// Try cv::findChessboardCornersSB when the classic detector fails.
-  bool sector_based_fallback = true;
+  /// kAuto: cv::findChessboardCornersSB first on upsampled images, else cv::findChessboardCorners +
+  /// cornerSubPix first; either way the other one when the first fails. kClassic / kSectorBased: only that one.
+  enum class Method { kAuto, kClassic, kSectorBased } method = Method::kAuto;
 };
 
 /** \brief Finds the board's inner corners in one 8-bit image (grey or BGR), refined to subpixel.
  *
  * Classic detector (adaptive threshold, normalised image) then cornerSubPix with a window sized from the
- * corner spacing; the sector-based detector as a fallback. The corner order is normalised (see Board).
+ * corner spacing, or the sector-based detector (see DetectionOptions::Method). The corner order is
+ * normalised (see Board).
  * \return the corners in original-image pixels, or nullopt if the board was not found. */
 std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, const DetectionOptions& opts = {});
 
@@ -91,6 +93,11 @@ struct IntrinsicsOptions {
   double outlier_factor = 3.0;
   double outlier_floor = 0.1;  ///< px; keeps noise-free synthetic data from losing views
   std::size_t min_views = 3;
+  /// k3: kAuto estimates it only when that lowers the RMS by more than k3_min_gain (relative) over k3 = 0 —
+  /// with a small field of view (the SR4000) a free k3 barely changes the fit but trades off against k2 and
+  /// makes the distortion map blow up in image corners the board did not reach. kFree / kZero force it.
+  enum class K3 { kAuto, kFree, kZero } k3 = K3::kAuto;
+  double k3_min_gain = 0.02;
 };
 
 /** \brief Result of calibrating one camera on its own. */
@@ -102,13 +109,15 @@ struct CameraCalibration {
   std::vector<double> view_rms;     ///< px, per used view
   std::vector<Pose> board_poses;    ///< board → camera, per used view (x_cam = R x_board + t, metres)
   std::vector<DroppedView> dropped; ///< board not found, or outlier
+  bool k3_free = false;             ///< whether k3 was estimated (else fixed at 0)
+  double rms_k3_zero = 0;           ///< px, the RMS with k3 = 0 (for the report)
 
   /// Board pose of view `view`, or nullptr if the view was not used.
   const Pose* boardPose(std::size_t view) const;
 };
 
 /** \brief Zhang calibration of one camera (cv::calibrateCamera, k1 k2 p1 p2 k3): first with k3 fixed at 0,
- * then with all five coefficients from that start (stable with the SR4000's strong barrel distortion).
+ * then (see IntrinsicsOptions::k3) with all five coefficients from that start.
  * Throws CalibrationError naming the files if the board was found nowhere or fewer than min_views are left. */
 CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& board, const IntrinsicsOptions& opts = {});
 
@@ -168,7 +177,7 @@ RigCalibration calibrateRig(const std::vector<CameraViews>& cameras, std::size_t
                             const RigOptions& opts = {});
 
 /** \brief Joint refinement (bundle adjustment, Levenberg–Marquardt) of an existing rig calibration in place:
- * intrinsics (fx fy cx cy k1 k2 p1 p2 k3) of every camera, poses of the non-reference cameras and one board
+ * intrinsics (fx fy cx cy k1 k2 p1 p2, and k3 where the camera's calibration estimated it) of every camera, poses of the non-reference cameras and one board
  * pose per view seen by any camera used. Updates `cal.cameras[i].model`, `cal.pairs` (pose, rms,
  * epipolar_error, view_rms), `cal.joint_rms`, `cal.camera_joint_rms` and `cal.rig`. */
 void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras, const Board& board);

@@ -1,6 +1,7 @@
 // Occlusion kernels: the paper's order-constraint steps, the improved scan, the z-buffer detector.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -377,6 +378,143 @@ TEST(ImprovedOcclusion, FootprintScalesTheMargin) {
   U[9] = 36.7f;
   EXPECT_EQ(run(U, 4.4f), range(6, 9));
   EXPECT_EQ(run(U, 1.0f), range(6, 8));
+}
+
+// The improved scan as first written (before the chunked pre-pass, registers for the newest segment and the
+// in-order stretches of filters/src/occlusion.cpp), kept verbatim as the reference: the optimized kernel must
+// give exactly its states.
+void referenceImprovedLine(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
+                  std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+  constexpr int kMaxSegments = 32;
+  struct Segment {
+    float lo, hi, offset;
+  };
+  Segment seg[kMaxSegments];
+  int nseg = 0;
+  float top = -std::numeric_limits<float>::infinity();  // the largest segment end, max over seg[].hi
+  const float m = p.quantize ? 0.5f : p.margin * footprint;
+  const float join = p.connect * footprint;
+  float prev = 0.0f;
+  bool connected = false;  // may the next visible point extend the newest segment?
+  int run = 0;             // points in the current occluded run
+  int pending = 0;         // far-end points still to mark
+  const bool guard = p.outlier_guard > 0.0f && depth != nullptr;
+  for (int i = 0; i < n; ++i) {
+    const std::ptrdiff_t idx = start + i * stride;
+    const float raw = sign * key[idx];
+    if (!std::isfinite(raw)) continue;
+    // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
+    const float k = p.quantize ? sign * std::floor(key[idx] + 0.5f) : raw;
+    const float par = raw - footprint * static_cast<float>(i);
+    bool hidden = false;
+    // Fast path: a key beyond every segment (the common, in-order case) cannot be hidden.
+    if (k < top + m)
+      for (int s = nseg - 1; s >= 0; --s) {
+        const Segment& g = seg[s];
+        if (k > g.lo - m && k < g.hi + m && g.offset - par > p.min_parallax) {
+          hidden = true;
+          break;
+        }
+      }
+    if (hidden) {
+      if (status[idx] == kVisible) status[idx] = kOccluded;
+      ++run;
+      connected = false;
+      continue;
+    }
+    if (run > 0) {
+      pending = p.dilation + static_cast<int>(std::floor(p.alpha * run + 0.5f));
+      run = 0;
+    }
+    if (pending > 0) {
+      if (status[idx] == kVisible) status[idx] = kOccluded;
+      --pending;
+    }
+    if (guard && i > 0 && i + 1 < n) {
+      const float d = depth[idx];
+      // NaN neighbours make both comparisons false: such a point is not called isolated.
+      if (d < depth[idx - stride] * (1.0f - p.outlier_guard) && d < depth[idx + stride] * (1.0f - p.outlier_guard))
+        continue;
+    }
+    if (connected && k >= prev - p.tolerance && k - prev <= join) {
+      Segment& g = seg[nseg - 1];
+      g.lo = std::min(g.lo, k);
+      g.hi = std::max(g.hi, k);
+      top = std::max(top, g.hi);
+      g.offset = std::max(g.offset, par);
+    } else {
+      if (nseg == kMaxSegments) {  // forget the oldest surface piece
+        std::copy(seg + 1, seg + kMaxSegments, seg);
+        --nseg;
+      }
+      seg[nseg++] = {k, k, par};
+      top = std::max(top, k);
+    }
+    prev = k;
+    connected = true;
+  }
+}
+
+TEST(ImprovedOcclusion, MatchesReferenceImplementation) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  int occluded_total = 0, lines = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    OcclusionParams p;
+    p.method = OcclusionMethod::kImproved;
+    p.alpha = unit(rng) < 0.5f ? 0.0f : unit(rng);
+    p.dilation = static_cast<int>(unit(rng) * 3);
+    p.margin = unit(rng) < 0.2f ? 0.0f : unit(rng);
+    p.min_parallax = unit(rng) * 2.0f;
+    p.quantize = unit(rng) < 0.25f;
+    p.connect = 0.5f + unit(rng) * 2.5f;
+    p.tolerance = unit(rng) < 0.2f ? 0.0f : unit(rng) * 0.2f;
+    p.outlier_guard = unit(rng) < 0.3f ? 0.0f : unit(rng) * 0.3f;
+    const float footprint = 0.5f + unit(rng) * 4.0f;
+    // Lengths across the kernel's chunk size (256), short lines and a single point.
+    const int lengths[] = {1, 2, 3, 17, 176, 255, 256, 257, 640, 1000};
+    const int n = lengths[trial % 10];
+    const int stride_choice = trial % 3;  // 1, −1, or a column-like stride
+    const std::ptrdiff_t stride = stride_choice == 0 ? 1 : stride_choice == 1 ? -1 : 5;
+    const std::ptrdiff_t span = (n - 1) * (stride < 0 ? -stride : stride) + 1;
+    const std::ptrdiff_t start = stride < 0 ? span - 1 : 0;
+    // A surface profile: piecewise planes at random disparities, noise, dropouts, outliers, sawtooth
+    // stretches (many short segments, beyond the 32 kept) and exact repeats.
+    std::vector<float> key(span, 1e6f), depth(span, 2.0f);
+    std::vector<std::uint8_t> st(span, kVisible), ref(span);
+    float disparity = 0.0f;
+    const float noise = unit(rng) < 0.5f ? 0.0f : unit(rng) * 0.5f;
+    for (int i = 0; i < n; ++i) {
+      if (unit(rng) < 0.05f) disparity = (unit(rng) - 0.3f) * 20.0f;
+      float k = footprint * static_cast<float>(i) + disparity + noise * (unit(rng) - 0.5f);
+      if (trial % 7 == 3 && i % 4 == 0) k -= 3.0f * footprint;  // sawtooth
+      if (trial % 11 == 5) {  // one segment per point (jumps > connect), then back over the oldest ones
+        const int half = std::min(n / 2, 40);
+        k = i < half ? 4.0f * footprint * static_cast<float>(i) : 4.0f * footprint * static_cast<float>(i - half);
+      }
+      float d = 3.0f / (1.0f + std::max(disparity, -0.5f) * 0.1f);
+      const float r = unit(rng);
+      if (r < 0.03f) k = kNaN;
+      else if (r < 0.04f) k = std::numeric_limits<float>::infinity();
+      else if (r < 0.06f) d *= 0.5f;  // a near outlier
+      else if (r < 0.07f) d = kNaN;
+      else if (r < 0.09f && i > 0) k = key[start + (i - 1) * stride] * (stride < 0 ? -1.0f : 1.0f);
+      const std::ptrdiff_t idx = start + i * stride;
+      key[idx] = stride < 0 ? -k : k;  // reversed lines carry negated keys (sign −1)
+      depth[idx] = d;
+      const float s = unit(rng);
+      st[idx] = s < 0.85f ? kVisible : s < 0.9f ? kOutside : s < 0.95f ? kNoDepth : kOccluded;
+    }
+    ref = st;
+    const float sign = stride < 0 ? -1.0f : 1.0f;
+    const float* dp = unit(rng) < 0.1f ? nullptr : depth.data();
+    detectOcclusionLine(key.data(), sign, dp, st.data(), start, stride, n, p, footprint);
+    referenceImprovedLine(key.data(), sign, dp, ref.data(), start, stride, n, p, footprint);
+    ASSERT_EQ(st, ref) << "trial " << trial << " n " << n << " stride " << stride;
+    for (auto v : st) occluded_total += v == kOccluded;
+    ++lines;
+  }
+  EXPECT_GT(occluded_total, lines);  // the lines do exercise the detector
 }
 
 TEST(OcclusionParams, ValidateAndParse) {

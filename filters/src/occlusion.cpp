@@ -81,76 +81,158 @@ void paperLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_
 // occluder (a pole, a chair leg) hide only what is really behind it. Invalid points are skipped; isolated
 // near outliers are not used as occluders; each occluded run is widened at its far end by
 // `dilation + round(α·k)` points.
-void improvedLine(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
-                  std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
-  constexpr int kMaxSegments = 32;
+//
+// Implementation notes (the results are those of the straightforward formulation, bit for bit):
+// - The line is processed in chunks of kChunk points. A branch-free pre-pass per chunk (it vectorizes)
+//   computes every point's key (NaN for invalid points), parallax offset and outlier flag; the sequential
+//   scan then only reads them.
+// - The newest segment, which nearly every visible point extends, lives in registers (cur_*); only older
+//   ones are in the array, so the scan carries no dependency through memory from one point to the next.
+// - Stretches of in-order points are handled in a tight loop: when a point leaves the scan with nothing pending
+//   and the newest segment's end equal to both `top` and `prev` (it extended or started the newest segment
+//   and is the furthest key so far), a following point whose key is valid, at or beyond prev + margin
+//   (so the fast path says "not hidden"), connected to prev (within tolerance and `connect`) and not an
+//   outlier would only extend the newest segment: hi = top = prev = its key, offset = max(offset, its
+//   parallax), lo unchanged (its key is above prev ≥ lo). The pre-pass flags such points ("in order", which
+//   depends only on the point and its predecessor), and the scan then takes them at a few instructions each.
+// - "hidden" is an OR over the segments, so the order in which they are tested does not matter; `top` is
+//   an upper bound of every segment's end (it never decreases, even when the oldest segment is dropped), so
+//   a key at or beyond top + margin cannot be hidden and skips the test (the common, in-order case).
+constexpr int kMaxSegments = 32;
+constexpr int kChunk = 256;
+
+inline bool finiteKey(float a) { return std::fabs(a) <= std::numeric_limits<float>::max(); }
+
+template <bool kQuantize, int kStride>
+void improvedLineImpl(const float* key, float sign, const float* depth, std::uint8_t* status,
+                      std::ptrdiff_t start, std::ptrdiff_t stride_arg, int n, const OcclusionParams& p,
+                      float footprint) {
   struct Segment {
     float lo, hi, offset;
   };
-  Segment seg[kMaxSegments];
-  int nseg = 0;
-  float top = -std::numeric_limits<float>::infinity();  // the largest segment end, max over seg[].hi
-  const float m = p.quantize ? 0.5f : p.margin * footprint;
+  const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
+  Segment old[kMaxSegments - 1];  // every segment but the newest, oldest first
+  int nold = 0;
+  float cur_lo = 0.0f, cur_hi = 0.0f, cur_off = 0.0f;  // the newest segment (once `top` is finite)
+  float top = -std::numeric_limits<float>::infinity();  // ≥ every segment's hi
+  const float m = kQuantize ? 0.5f : p.margin * footprint;
   const float join = p.connect * footprint;
+  const float tolerance = p.tolerance, min_parallax = p.min_parallax, alpha = p.alpha;
+  const int dilation = p.dilation;
+  const bool guard = p.outlier_guard > 0.0f && depth != nullptr;
+  const float keep = 1.0f - p.outlier_guard;
   float prev = 0.0f;
   bool connected = false;  // may the next visible point extend the newest segment?
   int run = 0;             // points in the current occluded run
   int pending = 0;         // far-end points still to mark
-  const bool guard = p.outlier_guard > 0.0f && depth != nullptr;
-  for (int i = 0; i < n; ++i) {
-    const std::ptrdiff_t idx = start + i * stride;
-    const float raw = sign * key[idx];
-    if (!std::isfinite(raw)) continue;
-    // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
-    const float k = p.quantize ? sign * std::floor(key[idx] + 0.5f) : raw;
-    const float par = raw - footprint * static_cast<float>(i);
-    bool hidden = false;
-    // Fast path: a key beyond every segment (the common, in-order case) cannot be hidden.
-    if (k < top + m)
-      for (int s = nseg - 1; s >= 0; --s) {
-        const Segment& g = seg[s];
-        if (k > g.lo - m && k < g.hi + m && g.offset - par > p.min_parallax) {
-          hidden = true;
-          break;
+  alignas(64) float key_buf[kChunk + 1];
+  float* const keys = key_buf + 1;  // keys[-1]: the last key of the previous chunk
+  alignas(64) float pars[kChunk];
+  alignas(64) std::uint8_t outlier[kChunk];
+  alignas(64) std::uint8_t in_order[kChunk];
+  constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+  keys[-1] = nan;  // the line's first point has no predecessor
+  for (int i0 = 0; i0 < n; i0 += kChunk) {
+    const int cn = std::min(kChunk, n - i0);
+    const float* const kp = key + start + static_cast<std::ptrdiff_t>(i0) * stride;
+    for (int j = 0; j < cn; ++j) {
+      const float kv = kp[j * stride];
+      const float raw = sign * kv;
+      // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
+      const float k = kQuantize ? sign * std::floor(kv + 0.5f) : raw;
+      keys[j] = finiteKey(raw) ? k : nan;
+      pars[j] = raw - footprint * static_cast<float>(i0 + j);
+    }
+    if (guard) {
+      // A point nearer than both line neighbours by more than the guard fraction is an isolated outlier; NaN
+      // neighbours make both comparisons false. The line's first and last points have one neighbour only.
+      const float* const dp = depth + start + static_cast<std::ptrdiff_t>(i0) * stride;
+      const int j0 = i0 == 0 ? 1 : 0;
+      const int j1 = i0 + cn == n ? cn - 1 : cn;
+      for (int j = 0; j < j0; ++j) outlier[j] = 0;
+      for (int j = j0; j < j1; ++j) {
+        const float d = dp[j * stride];
+        outlier[j] = (d < dp[(j - 1) * stride] * keep) & (d < dp[(j + 1) * stride] * keep);
+      }
+      for (int j = std::max(j1, j0); j < cn; ++j) outlier[j] = 0;
+    }
+    for (int j = 0; j < cn; ++j) {
+      const float k = keys[j], kp = keys[j - 1];
+      in_order[j] = finiteKey(k) & finiteKey(kp) & !(k < kp + m) & (k >= kp - tolerance) & (k - kp <= join);
+    }
+    if (guard)
+      for (int j = 0; j < cn; ++j) in_order[j] &= !outlier[j];
+    for (int j = 0; j < cn; ++j) {
+      const float k = keys[j];
+      if (!finiteKey(k)) continue;
+      const float par = pars[j];
+      bool hidden = false;
+      if (k < top + m) {  // a finite top means the newest segment exists
+        hidden = k > cur_lo - m && k < cur_hi + m && cur_off - par > min_parallax;
+        for (int s = nold - 1; s >= 0 && !hidden; --s) {
+          const Segment& g = old[s];
+          hidden = k > g.lo - m && k < g.hi + m && g.offset - par > min_parallax;
         }
       }
-    if (hidden) {
-      markOccluded(status[idx]);
-      ++run;
-      connected = false;
-      continue;
-    }
-    if (run > 0) {
-      pending = p.dilation + static_cast<int>(std::floor(p.alpha * run + 0.5f));
-      run = 0;
-    }
-    if (pending > 0) {
-      markOccluded(status[idx]);
-      --pending;
-    }
-    if (guard && i > 0 && i + 1 < n) {
-      const float d = depth[idx];
-      // NaN neighbours make both comparisons false: such a point is not called isolated.
-      if (d < depth[idx - stride] * (1.0f - p.outlier_guard) && d < depth[idx + stride] * (1.0f - p.outlier_guard))
+      if (hidden) {
+        markOccluded(status[start + static_cast<std::ptrdiff_t>(i0 + j) * stride]);
+        ++run;
+        connected = false;
         continue;
-    }
-    if (connected && k >= prev - p.tolerance && k - prev <= join) {
-      Segment& g = seg[nseg - 1];
-      g.lo = std::min(g.lo, k);
-      g.hi = std::max(g.hi, k);
-      top = std::max(top, g.hi);
-      g.offset = std::max(g.offset, par);
-    } else {
-      if (nseg == kMaxSegments) {  // forget the oldest surface piece
-        std::copy(seg + 1, seg + kMaxSegments, seg);
-        --nseg;
       }
-      seg[nseg++] = {k, k, par};
-      top = std::max(top, k);
+      if (run > 0) {
+        pending = dilation + static_cast<int>(std::floor(alpha * run + 0.5f));
+        run = 0;
+      }
+      if (pending > 0) {
+        markOccluded(status[start + static_cast<std::ptrdiff_t>(i0 + j) * stride]);
+        --pending;
+      }
+      if (guard && outlier[j]) continue;
+      if (connected && k >= prev - tolerance && k - prev <= join) {
+        cur_lo = std::min(cur_lo, k);
+        cur_hi = std::max(cur_hi, k);
+        top = std::max(top, cur_hi);
+        cur_off = std::max(cur_off, par);
+      } else {
+        if (top > -std::numeric_limits<float>::infinity()) {  // the newest segment becomes an old one
+          if (nold == kMaxSegments - 1) {                      // forget the oldest surface piece
+            std::copy(old + 1, old + nold, old);
+            --nold;
+          }
+          old[nold++] = {cur_lo, cur_hi, cur_off};
+        }
+        cur_lo = cur_hi = k;
+        cur_off = par;
+        top = std::max(top, k);
+      }
+      prev = k;
+      connected = true;
+      if (pending == 0 && top == k) {  // in-order stretch (see above)
+        float hi = k, off = cur_off;
+        while (j + 1 < cn && in_order[j + 1]) {
+          ++j;
+          hi = keys[j];
+          off = std::max(off, pars[j]);
+        }
+        cur_hi = top = prev = hi;
+        cur_off = off;
+      }
     }
-    prev = k;
-    connected = true;
+    keys[-1] = keys[cn - 1];
   }
+}
+
+void improvedLine(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
+                  std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+  if (p.quantize) {
+    if (stride == 1) return improvedLineImpl<true, 1>(key, sign, depth, status, start, 1, n, p, footprint);
+    if (stride == -1) return improvedLineImpl<true, -1>(key, sign, depth, status, start, -1, n, p, footprint);
+    return improvedLineImpl<true, 0>(key, sign, depth, status, start, stride, n, p, footprint);
+  }
+  if (stride == 1) return improvedLineImpl<false, 1>(key, sign, depth, status, start, 1, n, p, footprint);
+  if (stride == -1) return improvedLineImpl<false, -1>(key, sign, depth, status, start, -1, n, p, footprint);
+  improvedLineImpl<false, 0>(key, sign, depth, status, start, stride, n, p, footprint);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -171,8 +172,8 @@ class BvhBuilder {
       int bestAxis = -1, bestSplit = -1;
       for (int axis = 0; axis < 3; ++axis) {
         const float lo = comp(cbounds.lo, axis), ext = comp(cbounds.hi, axis) - lo;
-        if (!(ext > 0.f)) continue;
         const float scale = kBins / ext;
+        if (!(ext > 0.f) || !std::isfinite(scale)) continue;  // flat (or denormal) along this axis
         Bin bins[kBins];
         for (int i = begin; i < end; ++i) {
           const int p = order_[i];
@@ -320,7 +321,8 @@ Tree flatten(const std::vector<Node>& bin) {
 }
 
 // ---- mesh data ------------------------------------------------------------------------------------------
-/// A triangle prepared for Möller–Trumbore, stored in BVH leaf order.
+/// A triangle prepared for Möller–Trumbore (vertex 0 and the two edges from it); packed into TriPackets
+/// for the BVH, built on the fly from the source mesh by the brute-force oracle.
 struct Tri {
   V3 v0, e1, e2;
   int32_t face;  ///< index into TriangleMesh::faces
@@ -381,13 +383,24 @@ struct HitRec {
 inline bool better(float t, int object, int prim, const HitRec& h) {
   return t < h.t || (t == h.t && (object < h.object || (object == h.object && prim < h.prim)));
 }
-inline float belowFloat(float tmax) { return std::nextafter(tmax, -kInf); }
+/// The largest float below `x` (std::nextafter without the libm call on the common paths).
+inline float belowFloat(float x) {
+  if (x == kInf) return std::numeric_limits<float>::max();
+  if (x > 0.f && std::isfinite(x)) {
+    uint32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    --bits;
+    std::memcpy(&x, &bits, sizeof bits);
+    return x;
+  }
+  return std::nextafter(x, -kInf);
+}
 
 /// Hot per-object data: world → object transform and the shape parameters.
 struct Obj {
   float m[12];  ///< row-major 3×4: local = M · (world, 1)
   ShapeType type;
-  float a, b, c;  ///< plane: half x, half y; box: half extents; sphere: r; cylinder: r, r², half height
+  float a, b, c;  ///< plane: half x, half y; box: half extents; sphere: r, r²; cylinder: r, r², half height
   const MeshData* mesh;
 };
 

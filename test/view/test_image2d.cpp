@@ -239,3 +239,35 @@ TEST(Scene, FinitePointsAndBoundingSphere) {
 
 }  // namespace
 }  // namespace tricam::view
+
+namespace tricam::view {
+namespace {
+
+TEST(Scene, NearestPerPixelKeepsWhatTheDepthTestShows) {
+  // ToF view at 176 × 144: point (u, v, z) back-projected lands on pixel (u, v).
+  const CameraSetup cam = pinholeSetup(defaultTofModel(), Pose{}, 176, 144);
+  PointSet s;
+  auto add = [&](double u, double v, double z, std::uint8_t tag) {
+    s.xyz.push_back(static_cast<float>((u - 88) / 250 * z));
+    s.xyz.push_back(static_cast<float>((v - 72) / 250 * z));
+    s.xyz.push_back(static_cast<float>(z));
+    s.rgb.push_back({tag, 0, 0});
+  };
+  add(10, 20, 3.0, 1);   // pixel (10, 20), far
+  add(10, 20, 1.0, 2);   // same pixel, nearest: kept
+  add(10.3, 19.8, 2.0, 3);  // same pixel, middle
+  add(11, 20, 5.0, 4);   // next pixel: kept
+  add(300, 20, 1.0, 5);  // far outside the image: dropped
+  add(176, 20, 1.0, 6);  // the first column right of the image: kept with margin 1
+  for (float c : {0.f, 0.f, -1.f}) s.xyz.push_back(c);  // behind the camera: dropped
+  s.rgb.push_back({7, 0, 0});
+  const PointSet kept = nearestPerPixel(s, cam, 176, 144, 1);
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_EQ(kept.rgb[0].r, 2);
+  EXPECT_EQ(kept.rgb[1].r, 4);
+  EXPECT_EQ(kept.rgb[2].r, 6);
+  EXPECT_EQ(nearestPerPixel(s, cam, 176, 144, 0).size(), 2u);
+}
+
+}  // namespace
+}  // namespace tricam::view

@@ -48,6 +48,7 @@ const char* kUsage =
     "    orbit:AZ,EL  around the centroid; orbit:0,0 = the ToF's direction (default size 800x600)\n"
     "    grid       organized clouds only: one pixel per point (x --scale K), no X display needed;\n"
     "               no legend unless --legend on\n"
+    "  Clouds with more than 2 points per panel pixel are thinned to the nearest point per pixel first.\n"
     "  3-D views need X: without a usable DISPLAY the tool starts its own Xvfb and stops it at exit.\n";
 
 using Clock = std::chrono::steady_clock;
@@ -158,6 +159,13 @@ int main(int argc, char** argv) {
         if (!width) defaultPanelSize(model, width, height);
         cam = pinholeSetup(model, pose, width, height);
       }
+      const double max_points = kThinningPointsPerPixel * width * height;
+      for (auto& s : sets)
+        if (s.size() > max_points) {
+          const std::size_t before = s.size();
+          s = nearestPerPixel(s, cam, width, height, static_cast<int>(point_size));
+          if (verbose) std::cerr << "thinned " << before << " points to " << s.size() << " (nearest per pixel)\n";
+        }
       if (verbose) std::cerr << "coloured in " << seconds(t0) << " s\n";
       t0 = Clock::now();
       const std::unique_ptr<XServer> xserver = XServer::ensureDisplay(std::cerr);

@@ -27,37 +27,49 @@ const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& c, const std::str
   return nullptr;
 }
 
-template <typename T>
-void copyAs(const pcl::PCLPointCloud2& c, std::size_t offset, std::size_t n, std::vector<float>& out) {
-  out.resize(n);
-  const std::uint8_t* p = c.data.data() + offset;
-  const std::size_t step = c.point_step;
-  for (std::size_t i = 0; i < n; ++i, p += step) {
-    T v;
-    std::memcpy(&v, p, sizeof(T));
-    out[i] = static_cast<float>(v);
+float readAs(const std::uint8_t* p, std::uint8_t type) {
+  auto get = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<float>(v);
+  };
+  switch (type) {
+    case pcl::PCLPointField::INT8: return get(std::int8_t{});
+    case pcl::PCLPointField::UINT8: return get(std::uint8_t{});
+    case pcl::PCLPointField::INT16: return get(std::int16_t{});
+    case pcl::PCLPointField::UINT16: return get(std::uint16_t{});
+    case pcl::PCLPointField::INT32: return get(std::int32_t{});
+    case pcl::PCLPointField::UINT32: return get(std::uint32_t{});
+    case pcl::PCLPointField::FLOAT64: return get(double{});
+    default: return get(float{});
   }
 }
 
-/// Field `name` as float; throws InputError naming the file and the field if it is missing or not a scalar.
-void extractScalar(const pcl::PCLPointCloud2& c, const std::string& path, const std::string& name,
-                   const std::vector<std::string>& names, std::vector<float>& out) {
+/// One field to extract: where it is in a point, its type, where it goes.
+struct Target {
+  std::size_t offset;
+  std::uint8_t type;
+  float* out;
+};
+
+/// Checks field `name` (present, scalar, numeric) and sizes `out` for it.
+Target target(const pcl::PCLPointCloud2& c, const std::string& path, const std::string& name,
+              const std::vector<std::string>& names, std::vector<float>& out) {
   const pcl::PCLPointField* f = findField(c, name);
   if (!f) throw InputError(path + ": no field '" + name + "' (fields: " + fieldList(names) + ")");
   if (f->count != 1) throw InputError(path + ": field '" + name + "' has " + std::to_string(f->count) +
                                       " elements per point; only scalar fields can be drawn");
+  if (f->datatype < pcl::PCLPointField::INT8 || f->datatype > pcl::PCLPointField::FLOAT64)
+    throw InputError(path + ": field '" + name + "' has an unsupported data type");
+  out.resize(static_cast<std::size_t>(c.width) * c.height);
+  return {f->offset, f->datatype, out.data()};
+}
+
+/// All targets in one pass over the point data (large clouds: one sweep through memory instead of one per field).
+void extract(const pcl::PCLPointCloud2& c, const std::vector<Target>& targets) {
   const std::size_t n = static_cast<std::size_t>(c.width) * c.height;
-  switch (f->datatype) {
-    case pcl::PCLPointField::INT8: return copyAs<std::int8_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::UINT8: return copyAs<std::uint8_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::INT16: return copyAs<std::int16_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::UINT16: return copyAs<std::uint16_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::INT32: return copyAs<std::int32_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::UINT32: return copyAs<std::uint32_t>(c, f->offset, n, out);
-    case pcl::PCLPointField::FLOAT32: return copyAs<float>(c, f->offset, n, out);
-    case pcl::PCLPointField::FLOAT64: return copyAs<double>(c, f->offset, n, out);
-    default: throw InputError(path + ": field '" + name + "' has an unsupported data type");
-  }
+  const std::uint8_t* p = c.data.data();
+  for (std::size_t i = 0; i < n; ++i, p += c.point_step)
+    for (const Target& t : targets) t.out[i] = readAs(p + t.offset, t.type);
 }
 
 void extractColour(const pcl::PCLPointCloud2& c, Cloud& out) {
@@ -141,14 +153,15 @@ Cloud loadCloud(const std::string& path, const std::vector<std::string>& scalar_
   for (const char* axis : {"x", "y", "z"})
     if (!findField(blob, axis))
       throw InputError(path + ": no field '" + axis + "' (needs x, y, z; fields: " + fieldList(c.field_names) + ")");
-  extractScalar(blob, path, "x", c.field_names, c.x);
-  extractScalar(blob, path, "y", c.field_names, c.y);
-  extractScalar(blob, path, "z", c.field_names, c.z);
-  extractColour(blob, c);
+  std::vector<Target> targets = {target(blob, path, "x", c.field_names, c.x),
+                                 target(blob, path, "y", c.field_names, c.y),
+                                 target(blob, path, "z", c.field_names, c.z)};
   for (const auto& name : scalar_fields) {
     if (name == "x" || name == "y" || name == "z" || c.scalars.count(name)) continue;
-    extractScalar(blob, path, name, c.field_names, c.scalars[name]);
+    targets.push_back(target(blob, path, name, c.field_names, c.scalars[name]));
   }
+  extract(blob, targets);
+  extractColour(blob, c);
   return c;
 }
 

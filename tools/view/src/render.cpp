@@ -35,7 +35,6 @@ struct OffscreenRenderer::Impl {
   double point_size;
   vtkNew<vtkRenderWindow> window;
   vtkNew<vtkRenderer> renderer;
-  bool sized = false;
 };
 
 OffscreenRenderer::OffscreenRenderer(int width, int height, Rgb background, double point_size)
@@ -47,6 +46,10 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, Rgb background, doub
   impl_->window->SetOffScreenRendering(1);
   impl_->window->SetMultiSamples(0);
   impl_->window->AddRenderer(impl_->renderer);
+  // The size takes effect only once the GL context exists (else VTK keeps half the Xvfb screen): create the
+  // context with an empty scene, then size the window.
+  impl_->window->SetSize(width, height);
+  impl_->window->Render();
   impl_->window->SetSize(width, height);
 }
 
@@ -115,17 +118,13 @@ cv::Mat OffscreenRenderer::render(const PointSet& points, const CameraSetup& cam
 
   applyCamera(m.renderer->GetActiveCamera(), camera);
   m.renderer->ResetCameraClippingRange();
-  if (!m.sized) {  // the size takes effect only once the GL context exists (else half the Xvfb screen)
-    m.window->Render();
-    m.window->SetSize(m.width, m.height);
-    m.sized = true;
-  }
   m.window->Render();
 
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(m.window);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
+  grab->ShouldRerenderOff();  // it would render (all points) once more
   grab->Update();
   vtkImageData* image = grab->GetOutput();
   int dims[3];

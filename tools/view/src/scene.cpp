@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 namespace tricam::view {
@@ -91,6 +93,54 @@ CameraSetup orbitSetup(const Vec3& centre, double radius, double azimuth_deg, do
   cam.view_up = up;
   cam.view_angle_deg = kOrbitViewAngleDeg;
   return cam;
+}
+
+PointSet nearestPerPixel(const PointSet& points, const CameraSetup& cam, int width, int height, int margin) {
+  // Camera basis as vtkCamera builds it: forward f, right r = f × up, orthogonal up u = r × f.
+  Vec3 f = add(cam.focal_point, cam.position, -1.0);
+  auto norm = [](Vec3& v) {
+    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (double& x : v) x /= l;
+  };
+  auto cross = [](const Vec3& a, const Vec3& b) {
+    return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  norm(f);
+  Vec3 r = cross(f, cam.view_up);
+  norm(r);
+  const Vec3 u = cross(r, f);
+  // Pixel of a point: ndc_x = x/(z t a) − wc_x, ndc_y = y/(z t) − wc_y with t = tan(angle / 2), a = W / H.
+  const double t = std::tan(cam.view_angle_deg * kPi / 360.0);
+  const double sx = width / (2.0 * t * width / height), sy = height / (2.0 * t);
+  const double ox = (1.0 - cam.window_center_x) * width / 2.0, oy = (1.0 - cam.window_center_y) * height / 2.0;
+  const int gw = width + 2 * margin, gh = height + 2 * margin;
+  std::vector<float> depth(static_cast<std::size_t>(gw) * gh, std::numeric_limits<float>::infinity());
+  std::vector<std::int32_t> best(depth.size(), -1);
+  const std::size_t n = points.size();
+  std::vector<std::int32_t> pixel(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d[3] = {points.xyz[3 * i] - cam.position[0], points.xyz[3 * i + 1] - cam.position[1],
+                         points.xyz[3 * i + 2] - cam.position[2]};
+    const double z = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+    if (!(z > 0)) continue;
+    const double x = (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]) / z;
+    const double y = (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]) / z;
+    const double col = std::floor(x * sx + ox) + margin, row_up = std::floor(y * sy + oy) + margin;
+    if (col < 0 || col >= gw || row_up < 0 || row_up >= gh) continue;
+    const std::size_t p = static_cast<std::size_t>(row_up) * gw + static_cast<std::size_t>(col);
+    pixel[i] = static_cast<std::int32_t>(p);
+    if (z < depth[p]) {
+      depth[p] = static_cast<float>(z);
+      best[p] = static_cast<std::int32_t>(i);
+    }
+  }
+  PointSet out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (pixel[i] < 0 || best[pixel[i]] != static_cast<std::int32_t>(i)) continue;
+    out.xyz.insert(out.xyz.end(), points.xyz.begin() + 3 * i, points.xyz.begin() + 3 * i + 3);
+    out.rgb.push_back(points.rgb[i]);
+  }
+  return out;
 }
 
 void boundingSphere(const std::vector<PointSet>& sets, Vec3& centre, double& radius) {

@@ -47,6 +47,15 @@ CameraSetup pinholeSetup(const CameraModel& model, const Pose& tof_to_camera, in
  * and elevation about the right axis; the eye at a distance where a sphere of `radius` fills the 30° view. */
 CameraSetup orbitSetup(const std::array<double, 3>& centre, double radius, double azimuth_deg, double elevation_deg);
 
+/** \brief Thinning of large clouds before they go to VTK (llvmpipe's cost grows with the point count, not the
+ * image size): of the points projecting into the same pixel of a width × height view of `camera`, keeps the
+ * nearest (the one the depth test shows at point size 1), in input order. Points behind the camera or more than
+ * `margin` pixels outside the image are dropped. The projection is VTK's (view angle, window centre). */
+PointSet nearestPerPixel(const PointSet& points, const CameraSetup& camera, int width, int height, int margin);
+
+/// Clouds with more than this many points per output pixel are thinned with nearestPerPixel.
+constexpr double kThinningPointsPerPixel = 2.0;
+
 /// Centroid and largest distance from it of the finite points of all sets (throws if there are none).
 void boundingSphere(const std::vector<PointSet>& sets, std::array<double, 3>& centre, double& radius);
 

@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tricam/sim/raycast.h"
@@ -542,6 +543,39 @@ TEST(Bvh, OccludedConsistentWithIntersect) {
       // Nothing nearer than the nearest hit; something just beyond it.
       ok = ok && !s.geometry.occluded(r, 1e-5f, h.t * (1.f - 1e-4f)) && s.geometry.occluded(r, 1e-5f, h.t * (1.f + 1e-4f) + 1e-5f);
     }
+    bad += !ok;
+  }
+  EXPECT_EQ(bad, 0);
+}
+
+TEST(Bvh, ConcurrentQueriesMatchSerialResults) {
+  std::mt19937 rng(11);
+  RandomScene s = makeRandomScene(rng);
+  const std::vector<Ray> rays = randomRays(rng, s.centres, 16000);
+  std::vector<Hit> serial(rays.size());
+  std::vector<char> serialHit(rays.size());
+  for (size_t i = 0; i < rays.size(); ++i) serialHit[i] = s.geometry.intersect(rays[i], serial[i]);
+  // Four threads query the same const scene over interleaved rays.
+  const int kThreads = 4;
+  std::vector<Hit> parallel(rays.size());
+  std::vector<char> parallelHit(rays.size()), parallelOcc(rays.size());
+  std::vector<std::thread> pool;
+  const SceneGeometry& g = s.geometry;
+  for (int t = 0; t < kThreads; ++t) {
+    pool.emplace_back([&, t] {
+      for (size_t i = t; i < rays.size(); i += kThreads) {
+        parallelHit[i] = g.intersect(rays[i], parallel[i]);
+        parallelOcc[i] = g.occluded(rays[i], 1e-5f, std::numeric_limits<float>::infinity());
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  int bad = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    bool ok = parallelHit[i] == serialHit[i] && parallelOcc[i] == serialHit[i];
+    if (ok && serialHit[i])
+      ok = parallel[i].t == serial[i].t && parallel[i].object == serial[i].object &&
+           parallel[i].primitive == serial[i].primitive;
     bad += !ok;
   }
   EXPECT_EQ(bad, 0);

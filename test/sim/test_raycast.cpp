@@ -356,7 +356,7 @@ TEST(ShapeValidation, NonPositiveOrNonFiniteSizeThrowsNamingTheObject) {
   EXPECT_EQ(g.add(makeShape(ShapeType::kSphere, {1.f, 0.f, -1.f}), "ok"), 0);
 }
 
-TEST(ShapeValidation, NonFinitePoseThrowsNamingTheObject) {
+TEST(ShapeValidation, NonFiniteOrNonRigidPoseThrowsNamingTheObject) {
   SceneGeometry g;
   expectGeometryError([&] { g.add(makeShape(ShapeType::kBox, {1, 1, 1}, translation(0.f, NAN, 0.f)), "lost"); },
                       {"lost", "pose"});
@@ -632,7 +632,8 @@ TEST(Bvh, EmptyOrUnbuiltSceneMisses) {
 }
 
 TEST(Bvh, CoincidentTrianglesTieBreakToLowestIndexLikeBruteForce) {
-  // 3000 copies of the same triangle (all centroids equal: the builder's median fallback), plus a grid.
+  // 3000 copies of the same triangle: all centroids coincide (the builder's median fallback) and every
+  // triangle is hit at the same t.
   auto m = std::make_shared<TriangleMesh>();
   m->vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   for (int k = 0; k < 3000; ++k) m->faces.push_back({0, 1, 2});

@@ -19,7 +19,7 @@ option(TRICAM_BUILD_BENCHMARKS "Build tricam-bench" ON)
 include(GNUInstallDirs)
 
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
 
 add_compile_options(-Wall -Wextra)

@@ -29,3 +29,20 @@ target_link_libraries(tricam_sim PUBLIC tricam_core Eigen3::Eigen opencv_core
                                  PRIVATE opencv_imgcodecs opencv_imgproc pcl_io pcl_common)
 install(TARGETS tricam_sim EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The grabber: devices (virtual rig, playback, SR4000, OpenCV cameras), recording, synchronisation and the
+# pcl::Grabber that fuses them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+find_package(Threads REQUIRED)
+add_library(tricam_grabber src/device.cpp src/hardware_config.cpp src/device_virtual.cpp src/device_playback.cpp
+                           src/device_sr4000.cpp src/device_opencv.cpp src/recording.cpp src/synchronizer.cpp
+                           src/grabber.cpp)
+add_library(tricam::grabber ALIAS tricam_grabber)
+set_target_properties(tricam_grabber PROPERTIES EXPORT_NAME grabber)
+target_compile_definitions(tricam_grabber PRIVATE TRICAM_SOURCE_DATA_DIR="${TRICAM_DATA_DIR}"
+                           TRICAM_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/tricam")
+target_link_libraries(tricam_grabber PUBLIC tricam_pcl tricam_sim pcl_io pcl_common opencv_core
+                                     PRIVATE opencv_imgcodecs opencv_videoio PkgConfig::LIBUSB Threads::Threads ${CMAKE_DL_LIBS})
+install(TARGETS tricam_grabber EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

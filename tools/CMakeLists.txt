@@ -11,3 +11,8 @@ install(TARGETS tricam-occlusion-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR
 add_executable(tricam-render sim_render.cpp)
 target_link_libraries(tricam-render PRIVATE tricam_tools_common tricam_sim opencv_imgcodecs opencv_imgproc)
 install(TARGETS tricam-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The main job: the grabber on the virtual rig (or a recording, or the hardware), PCDs and recordings out.
+add_executable(tricam-grab grab.cpp)
+target_link_libraries(tricam-grab PRIVATE tricam_tools_common tricam_grabber pcl_io)
+install(TARGETS tricam-grab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

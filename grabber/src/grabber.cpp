@@ -1,0 +1,444 @@
+// tricam — TricamGrabber (see grabber.h).
+#include <tricam/grabber.h>
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include <opencv2/core/persistence.hpp>
+#include <pcl/exceptions.h>
+
+#include <tricam/cloud.h>
+
+namespace tricam {
+
+namespace {
+
+double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool isDirectory(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// Splits "path?a&b=2" into the path and its options.
+std::string splitOptions(const std::string& spec, std::vector<std::pair<std::string, std::string>>& opts) {
+  const auto q = spec.find('?');
+  if (q == std::string::npos) return spec;
+  std::stringstream ss(spec.substr(q + 1));
+  std::string item;
+  while (std::getline(ss, item, '&')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    opts.emplace_back(item.substr(0, eq), eq == std::string::npos ? "1" : item.substr(eq + 1));
+  }
+  return spec.substr(0, q);
+}
+
+bool flag(const std::string& v) { return v != "0" && v != "false" && v != "no"; }
+
+/// True if a YAML file is a virtual-rig scene (it lists objects) rather than a rig configuration.
+bool isSceneFile(const std::string& path) {
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    return fs.isOpened() && !fs["objects"].empty();
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
+struct Opened {
+  std::vector<std::unique_ptr<Device>> devices;
+  Rig rig;
+};
+
+Opened openDevices(const std::string& device) {
+  Opened o;
+  std::vector<std::pair<std::string, std::string>> opts;
+  std::string spec = splitOptions(device, opts);
+  auto unknown = [&](const std::string& key) {
+    throw DeviceError(device + ": unknown option '" + key + "'");
+  };
+  if (spec.empty() || spec == "virtual" || spec.rfind("virtual:", 0) == 0 ||
+      ((endsWith(spec, ".yaml") || endsWith(spec, ".yml")) && isSceneFile(spec))) {
+    std::string scene = spec.rfind("virtual:", 0) == 0 ? spec.substr(8) : (spec == "virtual" ? "" : spec);
+    if (scene.empty()) scene = defaultScenePath();
+    VirtualDeviceOptions vo;
+    for (const auto& [k, v] : opts) {
+      if (k == "realtime") vo.realtime = flag(v);
+      else if (k == "frames") vo.max_frames = std::stoi(v);
+      else if (k == "threads") vo.threads = std::stoi(v);
+      else unknown(k);
+    }
+    o.devices.push_back(makeVirtualDevice(scene, vo));
+  } else if (spec.rfind("playback:", 0) == 0 || isDirectory(spec)) {
+    const std::string dir = spec.rfind("playback:", 0) == 0 ? spec.substr(9) : spec;
+    PlaybackOptions po;
+    for (const auto& [k, v] : opts) {
+      if (k == "realtime") po.realtime = flag(v);
+      else if (k == "rate") po.rate = std::stod(v);
+      else if (k == "repeat") po.repeat = flag(v);
+      else if (k == "trigger") po.trigger = flag(v);
+      else if (k == "preload") po.preload = flag(v);
+      else unknown(k);
+    }
+    if (!(po.rate > 0)) throw DeviceError(device + ": rate must be positive");
+    o.devices.push_back(makePlaybackDevice(dir, po));
+  } else if (endsWith(spec, ".yaml") || endsWith(spec, ".yml")) {
+    // A rig configuration: the hardware it names.
+    o.rig = Rig::load(spec);
+    const HardwareConfig hw = HardwareConfig::load(spec);
+    o.devices.push_back(makeSr4000Device(hw.tof, hw, o.rig));
+    if (!hw.cameras.empty() && hw.cameras.size() != o.rig.cameras.size())
+      throw DeviceError(spec + ": devices.cameras lists " + std::to_string(hw.cameras.size()) + " cameras, the rig has " +
+                        std::to_string(o.rig.cameras.size()));
+    for (std::size_t c = 0; c < hw.cameras.size(); ++c)
+      o.devices.push_back(makeOpenCvCameraDevice(hw.cameras[c], static_cast<int>(c) + 1, hw, o.rig.cameras[c].model));
+    return o;
+  } else {
+    throw DeviceError("'" + device + "': unknown device (expected \"\", virtual[:SCENE.yaml], playback:DIR, a recording "
+                      "directory, or a rig YAML file with a devices node)");
+  }
+  o.rig = *o.devices.front()->rig();
+  return o;
+}
+
+}  // namespace
+
+TricamGrabber::TricamGrabber(const std::string& device) : TricamGrabber(device, Options()) {}
+
+TricamGrabber::TricamGrabber(const std::string& device, const Options& options) {
+  Opened o;
+  try {
+    o = openDevices(device);
+  } catch (const std::exception& e) {
+    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+  }
+  init(std::move(o.devices), o.rig, options);
+  name_ = device.empty() ? "virtual" : device;
+}
+
+TricamGrabber::TricamGrabber(std::vector<std::unique_ptr<Device>> devices, const Rig& rig, const Options& options) {
+  init(std::move(devices), rig, options);
+}
+
+void TricamGrabber::init(std::vector<std::unique_ptr<Device>> devices, const Rig& rig, const Options& options) {
+  devices_ = std::move(devices);
+  rig_ = rig;
+  options_ = options;
+  try {
+    rig_.validate("rig");
+    fuser_ = std::make_unique<Fuser>(rig_, options_.fusion);
+  } catch (const std::exception& e) {
+    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+  }
+  if (devices_.empty()) PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] no devices");
+  for (const auto& d : devices_) {
+    name_ += (name_.empty() ? "" : "+") + d->name();
+    blocking_ = blocking_ || d->blocking();
+  }
+  pending_fusion_ = options_.fusion;
+  fuser_->allocate(fused_);
+  amplitude_.resize(fuser_->size());
+  confidence_.resize(fuser_->size());
+  stats_.streams.push_back(rig_.tof_name);
+  for (const auto& c : rig_.cameras) stats_.streams.push_back(c.name);
+  sig_rgba_ = createSignal<sig_cb_fused_cloud>();
+  sig_fused_ = createSignal<sig_cb_fused_validity_cloud>();
+  sig_depth_ = createSignal<sig_cb_depth_cloud>();
+  sig_raw_ = createSignal<sig_cb_frame_set>();
+  sig_error_ = createSignal<sig_cb_error>();
+}
+
+TricamGrabber::~TricamGrabber() noexcept {
+  try {
+    stop();
+    if (fusion_thread_.joinable()) {
+      if (fusion_thread_.get_id() == std::this_thread::get_id()) fusion_thread_.detach();
+      else fusion_thread_.join();
+    }
+    disconnect_all_slots<sig_cb_fused_cloud>();
+    disconnect_all_slots<sig_cb_fused_validity_cloud>();
+    disconnect_all_slots<sig_cb_depth_cloud>();
+    disconnect_all_slots<sig_cb_frame_set>();
+    disconnect_all_slots<sig_cb_error>();
+  } catch (...) {
+  }
+}
+
+void TricamGrabber::start() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (running_) return;
+  if (fusion_thread_.joinable()) {  // a thread that stopped itself from a callback
+    lock.unlock();
+    fusion_thread_.join();
+    lock.lock();
+  }
+  sync_ = std::make_unique<Synchronizer>(static_cast<int>(rig_.cameras.size()), options_.sync_tolerance);
+  queue_.clear();
+  errors_.clear();
+  stopping_ = false;
+  tof_dead_ = false;
+  ended_ = 0;
+  running_ = true;
+  fusion_thread_ = std::thread([this] { run(); });
+  lock.unlock();
+  DeviceCallbacks cb;
+  cb.frame = [this](StreamFrame&& f) { onFrame(std::move(f)); };
+  cb.error = [this](int s, const std::string& m) { onError(s, m); };
+  cb.end = [this] { onEnd(); };
+  try {
+    for (auto& d : devices_) d->start(cb);
+  } catch (const std::exception& e) {
+    stop();
+    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+  }
+}
+
+void TricamGrabber::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    running_ = false;
+  }
+  work_cv_.notify_all();
+  space_cv_.notify_all();
+  for (auto& d : devices_) d->stop();  // joins the capture threads (never throws)
+  if (fusion_thread_.joinable() && fusion_thread_.get_id() != std::this_thread::get_id()) fusion_thread_.join();
+  // Called from a callback: the fusion thread ends when the callback returns; start() or the destructor joins it.
+}
+
+float TricamGrabber::getFramesPerSecond() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (fused_times_.size() >= 2)
+    return static_cast<float>((fused_times_.size() - 1) / (fused_times_.back() - fused_times_.front()));
+  float nominal = 0;
+  for (const auto& d : devices_) nominal = std::max(nominal, d->framesPerSecond());
+  return nominal;
+}
+
+void TricamGrabber::setFusionOptions(const FusionOptions& options) {
+  Fuser check(rig_, options);  // validates (throws ConfigError) before anything changes
+  std::lock_guard<std::mutex> lock(mutex_);
+  pending_fusion_ = options;
+  fusion_changed_ = true;
+}
+
+FusionOptions TricamGrabber::fusionOptions() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return pending_fusion_;
+}
+
+bool TricamGrabber::trigger() {
+  bool any = false;
+  for (auto& d : devices_) any = d->trigger() || any;
+  return any;
+}
+
+GrabberStats TricamGrabber::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  GrabberStats s = stats_;
+  if (sync_) {
+    s.frames_in = sync_->received();
+    s.dropped = sync_->dropped();
+  }
+  if (fused_times_.size() >= 2) s.fps = (fused_times_.size() - 1) / (fused_times_.back() - fused_times_.front());
+  if (!latencies_.empty()) {
+    std::vector<double> l = latencies_;
+    std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
+    s.latency_median_ms = l[l.size() / 2];
+    s.latency_max_ms = *std::max_element(latencies_.begin(), latencies_.end());
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Device threads
+// ---------------------------------------------------------------------------------------------------------
+void TricamGrabber::onFrame(StreamFrame&& f) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!running_ || !sync_) return;
+  std::vector<MatchedSet> ready;
+  sync_->push(std::move(f), nowSeconds(), ready);
+  enqueue(ready, lock);
+}
+
+void TricamGrabber::enqueue(std::vector<MatchedSet>& ready, std::unique_lock<std::mutex>& lock) {
+  for (MatchedSet& m : ready) {
+    ++stats_.sets;
+    if (queue_.size() >= options_.queue) {
+      if (blocking_) {
+        // Back-pressure: a recording played as fast as possible waits for fusion instead of dropping.
+        space_cv_.wait(lock, [&] { return stopping_ || queue_.size() < options_.queue; });
+        if (stopping_) return;
+      } else {
+        queue_.pop_front();
+        ++stats_.queue_dropped;
+      }
+    }
+    queue_.push_back(std::move(m));
+  }
+  if (!ready.empty()) work_cv_.notify_one();
+}
+
+void TricamGrabber::onError(int stream, const std::string& message) {
+  std::cerr << "[TricamGrabber] " << message << "\n";  // the log
+  std::unique_lock<std::mutex> lock(mutex_);
+  ++stats_.errors;
+  errors_.push_back(message);
+  if (stream == 0) {
+    tof_dead_ = true;  // without the ToF nothing can be fused: stop cleanly
+  } else if (sync_) {
+    std::vector<MatchedSet> ready;
+    sync_->markDead(stream, nowSeconds(), ready);  // keep fusing with the cameras that are left
+    enqueue(ready, lock);
+  }
+  work_cv_.notify_one();
+}
+
+void TricamGrabber::onEnd() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++ended_;
+  work_cv_.notify_one();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Fusion thread
+// ---------------------------------------------------------------------------------------------------------
+void TricamGrabber::run() {
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    work_cv_.wait(lock, [&] {
+      return stopping_ || !queue_.empty() || !errors_.empty() || tof_dead_ || ended_ >= devices_.size();
+    });
+    if (stopping_) return;
+    if (!errors_.empty()) {
+      const std::string msg = std::move(errors_.front());
+      errors_.pop_front();
+      lock.unlock();
+      if (sig_error_->num_slots() > 0) (*sig_error_)(msg);
+      continue;
+    }
+    if (queue_.empty()) {  // the ToF is gone or every device ended: stop delivering
+      running_ = false;
+      return;
+    }
+    MatchedSet set = std::move(queue_.front());
+    queue_.pop_front();
+    if (fusion_changed_) {
+      fuser_->setOptions(pending_fusion_);
+      fusion_changed_ = false;
+    }
+    lock.unlock();
+    space_cv_.notify_one();
+    process(set);
+  }
+}
+
+void TricamGrabber::process(MatchedSet& set) {
+  const TofImage& tof = *set.tof.tof;
+  XyzView xyz;
+  xyz.x = tof.x.data();
+  xyz.y = tof.y.data();
+  xyz.z = tof.z.data();
+  xyz.stride = 1;
+  xyz.width = tof.width;
+  xyz.height = tof.height;
+  std::vector<ImageView> images(rig_.cameras.size());
+  std::vector<int> sizes{tof.width, tof.height};
+  for (std::size_t c = 0; c < images.size(); ++c) {
+    const auto& img = set.images[c].image;
+    if (!img || img->empty()) {
+      sizes.push_back(0);
+      continue;
+    }
+    images[c].data = img->data;
+    images[c].width = img->cols;
+    images[c].height = img->rows;
+    images[c].channels = img->channels();
+    images[c].step = img->step;
+    sizes.push_back(img->cols * 100000 + img->rows * 10 + img->channels());
+  }
+  const std::uint64_t index = next_index_++;
+  if (sizes != last_sizes_) {  // a new input configuration: check it once, not per frame
+    try {
+      fuser_->checkInputs(xyz, images);
+      last_sizes_ = sizes;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      errors_.push_back(std::string("frame set ") + std::to_string(index) + ": " + e.what());
+      ++stats_.errors;
+      work_cv_.notify_one();
+      return;
+    }
+  }
+  const bool want_rgba = sig_rgba_->num_slots() > 0, want_fused = sig_fused_->num_slots() > 0;
+  const bool want_depth = sig_depth_->num_slots() > 0, want_raw = sig_raw_->num_slots() > 0;
+  pcl::PCLHeader header;
+  header.stamp = static_cast<std::uint64_t>(std::llround(std::max(0.0, set.tof.timestamp) * 1e6));
+  header.seq = static_cast<std::uint32_t>(index);
+  header.frame_id = "tricam_tof_optical_frame";
+  if (want_rgba || want_fused) fuser_->fuse(xyz, images, fused_);
+  bool first = true;
+  auto noteLatency = [&] {
+    if (!first) return;
+    first = false;
+    const double ms = (nowSeconds() - set.arrival) * 1e3;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (latencies_.size() < 1024) latencies_.push_back(ms);
+    else latencies_[latency_next_++ % 1024] = ms;
+  };
+  if (want_rgba) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
+    toPointCloud(xyz, fused_, *cloud);
+    cloud->header = header;
+    noteLatency();
+    (*sig_rgba_)(cloud);
+  }
+  if (want_fused) {
+    for (std::size_t i = 0; i < tof.size(); ++i) {
+      amplitude_[i] = static_cast<float>((tof.amplitude[i] & 0x7FFF) >> 2);
+      confidence_[i] = static_cast<float>(tof.confidence[i]);
+    }
+    auto cloud = std::make_shared<pcl::PointCloud<PointFused>>();
+    toPointCloud(xyz, fused_, amplitude_.data(), confidence_.data(), *cloud);
+    cloud->header = header;
+    noteLatency();
+    (*sig_fused_)(cloud);
+  }
+  if (want_depth) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    toPointCloud(xyz, *cloud);
+    cloud->header = header;
+    noteLatency();
+    (*sig_depth_)(cloud);
+  }
+  if (want_raw) {
+    auto raw = std::make_shared<RawFrameSet>();
+    raw->index = index;
+    raw->tof_timestamp = set.tof.timestamp;
+    raw->tof = set.tof.tof;
+    for (const auto& im : set.images) {
+      raw->images.push_back(im.image);
+      raw->image_timestamps.push_back(im.image ? im.timestamp : std::nan(""));
+    }
+    noteLatency();
+    (*sig_raw_)(raw);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.fused;
+  fused_times_.push_back(nowSeconds());
+  if (fused_times_.size() > 30) fused_times_.pop_front();
+}
+
+}  // namespace tricam

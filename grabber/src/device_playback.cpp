@@ -26,7 +26,7 @@ class PlaybackDevice : public Device {
       throw DeviceError("playback: " + dir + ": the recording has no complete frame set" +
                         (reader_->damage().empty() ? "" : " (" + reader_->damage() + ")"));
     if (reader_->frames() >= 2) {
-      const double first = reader_->read(0)->tof_timestamp, last = reader_->read(reader_->frames() - 1)->tof_timestamp;
+      const double first = reader_->timestamp(0), last = reader_->timestamp(reader_->frames() - 1);
       period_ = (last - first) / static_cast<double>(reader_->frames() - 1);
       duration_ = last - first + period_;
     }
@@ -74,7 +74,7 @@ class PlaybackDevice : public Device {
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
     const std::size_t n = reader_->frames();
-    const double first = reader_->read(0)->tof_timestamp;
+    const double first = reader_->timestamp(0);
     std::uint64_t seq = 0;
     for (std::uint64_t loop = 0; !stop_; ++loop) {
       for (std::size_t k = 0; k < n && !stop_; ++k, ++seq) {

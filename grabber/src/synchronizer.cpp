@@ -2,6 +2,7 @@
 #include <tricam/synchronizer.h>
 
 #include <cmath>
+#include <limits>
 
 namespace tricam {
 
@@ -12,7 +13,8 @@ Synchronizer::Synchronizer(int colour_streams, double tolerance, std::size_t max
       pending_(static_cast<std::size_t>(colour_streams) + 1),
       alive_(static_cast<std::size_t>(colour_streams) + 1, true),
       received_(static_cast<std::size_t>(colour_streams) + 1, 0),
-      dropped_(static_cast<std::size_t>(colour_streams) + 1, 0) {}
+      dropped_(static_cast<std::size_t>(colour_streams) + 1, 0),
+      last_(static_cast<std::size_t>(colour_streams) + 1, -std::numeric_limits<double>::infinity()) {}
 
 void Synchronizer::push(StreamFrame&& frame, double now, std::vector<MatchedSet>& out) {
   const int s = frame.stream;
@@ -23,10 +25,11 @@ void Synchronizer::push(StreamFrame&& frame, double now, std::vector<MatchedSet>
     alive_[s] = true;
   }
   // Frames arrive in time order per stream; one that goes back in time is late.
-  if (!q.empty() && frame.timestamp < q.back().timestamp) {
+  if (frame.timestamp < last_[s]) {
     ++dropped_[s];
     return;
   }
+  last_[s] = frame.timestamp;
   q.push_back(std::move(frame));
   // Bound every queue: with the ToF stream gone, colour frames would otherwise pile up.
   while (q.size() > 2 * max_pending_) {

@@ -71,6 +71,8 @@ class RecordingReader {
   explicit RecordingReader(const std::string& dir, bool preload = false);
   const Rig& rig() const { return rig_; }
   std::size_t frames() const { return entries_.size(); }
+  /// ToF timestamp of frame set k from the index (no decoding).
+  double timestamp(std::size_t k) const { return entries_.at(k).tof_timestamp; }
   /// Decodes frame set k (0 ≤ k < frames()). Throws RecordingError naming the file that is missing or
   /// unreadable, or whose size disagrees with the rig.
   RawFrameSet::ConstPtr read(std::size_t k) const;

@@ -40,6 +40,7 @@ class Synchronizer {
   std::vector<std::deque<StreamFrame>> pending_;  ///< per stream, in arrival (= time) order
   std::vector<bool> alive_;
   std::vector<std::uint64_t> received_, dropped_;
+  std::vector<double> last_;  ///< per stream: the newest timestamp accepted
 };
 
 }  // namespace tricam

@@ -1,6 +1,7 @@
 // The fused pipeline on the synthetic two-camera rig (see synthetic_scene.h).
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -245,6 +246,65 @@ TEST_F(FusionTest, AbsentCameraIsNotUsed) {
     ASSERT_EQ(out.occluded[i] & 1u, 0u);
     ASSERT_EQ(out.source[i], s.gt_occluded[1][i] ? 0 : 2) << i;
   }
+}
+
+// The colour passes (vectorized source selection; an AVX-512 gather sampler where the CPU has it — set
+// TRICAM_SIMD=sse2 or avx2 to test the other paths) give exactly sampleBilinear of the chosen camera at the
+// point's projection, and the chosen camera is the first one in priority order that sees the point.
+TEST_F(FusionTest, ColoursAreBilinearSamplesOfTheChosenCamera) {
+  const Scene& s = *scene_;
+  std::mt19937 rng(9);
+  for (int channels : {3, 4, 1})
+    for (int pad : {0, 5}) {
+      const int w = 1024, h = 768;
+      const std::size_t step = static_cast<std::size_t>(w) * channels + pad;
+      std::vector<std::uint8_t> pixels[2];
+      std::vector<ImageView> views(2);
+      for (int c = 0; c < 2; ++c) {
+        pixels[c].resize(step * h);  // exact size: a read past the last pixel would leave the buffer
+        for (auto& b : pixels[c]) b = static_cast<std::uint8_t>(rng());
+        views[c].data = pixels[c].data();
+        views[c].width = w;
+        views[c].height = h;
+        views[c].channels = channels;
+        views[c].step = step;
+      }
+      for (const std::vector<int>& priority : {std::vector<int>{}, std::vector<int>{1, 0}, std::vector<int>{1}})
+        for (bool compensate : {true, false}) {
+          FusionOptions opt;
+          opt.priority = priority;
+          opt.compensate = compensate;
+          Fuser fuser(s.rig, opt);
+          FusedFrame out;
+          fuser.allocate(out);
+          fuser.checkInputs(s.view(), views);
+          fuser.fuse(s.view(), views, out);
+          const std::vector<int> order = priority.empty() ? std::vector<int>{0, 1} : priority;
+          int coloured = 0;
+          for (std::size_t i = 0; i < s.size(); ++i) {
+            int chosen = -1;
+            if (compensate) {
+              for (int c : order)
+                if (out.visible[i] & (1u << c)) {
+                  chosen = c;
+                  break;
+                }
+            } else if (out.visible[i] & (1u << order[0])) {
+              chosen = order[0];
+            }
+            ASSERT_EQ(out.source[i], chosen + 1) << i;
+            if (chosen < 0) {
+              ASSERT_EQ(out.rgba[i], 0u) << i;
+              continue;
+            }
+            const float u = fuser.camera(chosen).u()[i], v = fuser.camera(chosen).v()[i];
+            ASSERT_EQ(out.rgba[i], sampleBilinear(views[chosen], u, v))
+                << "channels " << channels << " point " << i << " camera " << chosen << " at " << u << ", " << v;
+            ++coloured;
+          }
+          EXPECT_GT(coloured, 20000);
+        }
+    }
 }
 
 }  // namespace

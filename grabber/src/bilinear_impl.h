@@ -13,6 +13,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>  // the AVX-512 intrinsics of the target("avx512...") kernels
+#endif
 
 namespace tricam {
 namespace detail {

@@ -118,6 +118,84 @@ void Fuser::computeNormals(const XyzView& xyz) {
     }
 }
 
+namespace {
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's own AVX-512 headers trip -Wmaybe-uninitialized (their _mm512_undefined_* placeholders).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/** \brief Pass 3 for one camera with AVX-512, 16 points at a time: rgba[i] = sampleBilinearScalar(img, u[i],
+ * v[i]) for every i with src[i] == tag; other entries are not written. The same float operations as the
+ * reference, in the same order, one point per lane and one channel at a time: weights from u, v; the four
+ * neighbours fetched with masked 32-bit gathers (pixel (x0, y0) and (x0, y0 + 1) at their first byte; the
+ * pixels to their right, for 3-channel images, one byte early and shifted right by 8, so that no gather reads
+ * past the pixel it needs, not even at the image's last pixel); then w00·a + w01·b + w10·d + w11·e + 0.5
+ * per channel, truncated. Needs channels 3 or 4, width and height ≥ 2, and byte offsets that fit in int32
+ * (checked by the caller). */
+TRICAM_TARGET_AVX512 void sampleCameraAvx512(const ImageView& img, const float* cu, const float* cv,
+                                             const std::uint8_t* src, std::uint8_t tag, std::size_t n,
+                                             std::uint32_t* rgba) {
+  const int c = img.channels;
+  const __m512i xmax = _mm512_set1_epi32(img.width - 2), ymax = _mm512_set1_epi32(img.height - 2);
+  const __m512i step = _mm512_set1_epi32(static_cast<int>(img.step)), chans = _mm512_set1_epi32(c);
+  const int right = c == 4 ? 4 : 2;  // byte offset of the right neighbour's gather
+  const int shift_right = c == 4 ? 0 : 8;
+  const __m512 one = _mm512_set1_ps(1.0f), half = _mm512_set1_ps(0.5f);
+  const __m512i lo8 = _mm512_set1_epi32(0xff);
+  const __m128i vtag = _mm_set1_epi8(static_cast<char>(tag));
+  const auto* base = reinterpret_cast<const int*>(img.data);  // gathers scale the byte offsets by 1
+  for (std::size_t i0 = 0; i0 < n; i0 += 16) {
+    const std::size_t left = n - i0;
+    const __mmask16 in_range = left >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1);
+    const __m128i s = _mm_maskz_loadu_epi8(in_range, src + i0);
+    const __mmask16 k = _mm_mask_cmpeq_epi8_mask(in_range, s, vtag);
+    if (!k) continue;
+    const __m512 u = _mm512_maskz_loadu_ps(k, cu + i0), v = _mm512_maskz_loadu_ps(k, cv + i0);
+    const __m512i x0 = _mm512_min_epi32(_mm512_cvttps_epi32(u), xmax);
+    const __m512i y0 = _mm512_min_epi32(_mm512_cvttps_epi32(v), ymax);
+    const __m512 fx = _mm512_sub_ps(u, _mm512_cvtepi32_ps(x0)), fy = _mm512_sub_ps(v, _mm512_cvtepi32_ps(y0));
+    const __m512 gx = _mm512_sub_ps(one, fx), gy = _mm512_sub_ps(one, fy);
+    const __m512 w00 = _mm512_mul_ps(gx, gy), w01 = _mm512_mul_ps(fx, gy), w10 = _mm512_mul_ps(gx, fy),
+                 w11 = _mm512_mul_ps(fx, fy);
+    const __m512i off0 = _mm512_add_epi32(_mm512_mullo_epi32(y0, step), _mm512_mullo_epi32(x0, chans));
+    const __m512i off1 = _mm512_add_epi32(off0, step);
+    const __m512i zero = _mm512_setzero_si512();
+    const __m512i pa = _mm512_mask_i32gather_epi32(zero, k, off0, base, 1);
+    const __m512i pd = _mm512_mask_i32gather_epi32(zero, k, off1, base, 1);
+    __m512i pb = _mm512_mask_i32gather_epi32(zero, k, _mm512_add_epi32(off0, _mm512_set1_epi32(right)), base, 1);
+    __m512i pe = _mm512_mask_i32gather_epi32(zero, k, _mm512_add_epi32(off1, _mm512_set1_epi32(right)), base, 1);
+    pb = _mm512_srli_epi32(pb, shift_right);
+    pe = _mm512_srli_epi32(pe, shift_right);
+    __m512i out = _mm512_set1_epi32(static_cast<int>(0xff000000u));
+    for (int ch = 0; ch < 3; ++ch) {  // B, G, R: bytes 0, 1, 2 of each pixel
+      const __m512i sh = _mm512_set1_epi32(8 * ch);
+      // (A lambda would not inherit the target attribute, hence the macro.)
+#define TRICAM_CHANNEL(px) _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srlv_epi32(px, sh), lo8))
+      __m512 acc = _mm512_mul_ps(w00, TRICAM_CHANNEL(pa));
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w01, TRICAM_CHANNEL(pb)));
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w10, TRICAM_CHANNEL(pd)));
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w11, TRICAM_CHANNEL(pe)));
+#undef TRICAM_CHANNEL
+      acc = _mm512_add_ps(acc, half);
+      const __m512i q = _mm512_and_si512(_mm512_cvttps_epi32(acc), lo8);
+      out = _mm512_or_si512(out, _mm512_sllv_epi32(q, sh));  // B → bits 0..7, G → 8..15, R → 16..23
+    }
+    _mm512_mask_storeu_epi32(rgba + i0, k, out);
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+
+/// True when sampleCameraAvx512 may be used for this image.
+bool avx512Sampling(const ImageView& img) {
+  if (detail::simdLevel() < 2) return false;
+  if ((img.channels != 3 && img.channels != 4) || img.width < 2 || img.height < 2) return false;
+  // Every byte offset a gather uses (up to the last row's start plus a row) must fit in int32.
+  return static_cast<double>(img.step) * img.height + 8.0 < 2147483647.0;
+}
+
+}  // namespace
+
 void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out) {
   if (xyz.width != rig_.tof.width || xyz.height != rig_.tof.height || images.size() != cams_.size() ||
       out.rgba.size() != n_)
@@ -177,9 +255,25 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
   std::uint32_t* const rgba_out = out.rgba.data();
   std::uint8_t* const src_out = out.source.data();
   if (!by_normal) {
-    std::uint8_t tag[256] = {};
-    for (unsigned m = 0; m < masks; ++m) tag[m] = static_cast<std::uint8_t>(pick[m] + 1);
-    for (std::size_t i = 0; i < n; ++i) src_out[i] = tag[vis_out[i]];
+    // src = pick[vis] + 1, computed with byte selects instead of a table lookup so that it vectorizes: with
+    // compensation, the first camera in priority order whose bit is set (the selects run in reverse order, so
+    // the first listed camera is applied last); without, only the first present camera, if it sees the point.
+    std::uint8_t* __restrict so = src_out;
+    const std::uint8_t* __restrict vi = vis_out;
+    std::fill(so, so + n, std::uint8_t{0});
+    if (!options_.compensate) {
+      if (first_present >= 0) {
+        const auto bit = static_cast<std::uint8_t>(1u << first_present);
+        const auto t = static_cast<std::uint8_t>(first_present + 1);
+        for (std::size_t i = 0; i < n; ++i) so[i] = (vi[i] & bit) ? t : std::uint8_t{0};
+      }
+    } else {
+      for (auto it = order_.rbegin(); it != order_.rend(); ++it) {
+        const auto bit = static_cast<std::uint8_t>(1u << *it);
+        const auto t = static_cast<std::uint8_t>(*it + 1);
+        for (std::size_t i = 0; i < n; ++i) so[i] = (vi[i] & bit) ? t : so[i];
+      }
+    }
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t vis = vis_out[i];
@@ -213,6 +307,12 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
     const float* const cu = cams_[c].u().data();
     const float* const cv = cams_[c].v().data();
     const auto tag = static_cast<std::uint8_t>(c + 1);
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (avx512Sampling(images[c])) {
+      sampleCameraAvx512(images[c], cu, cv, src_out, tag, n, rgba_out);
+      continue;
+    }
+#endif
     detail::BilinearBlock block(images[c]);
     if (!block.usable()) {
       const ImageView img = images[c];

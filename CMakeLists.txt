@@ -42,6 +42,9 @@ endif()
 
 # ---- install and export: find_package(tricam) gives tricam::occlusion, tricam::core, tricam::pcl, tricam::filters
 install(DIRECTORY grabber/include/tricam filters/include/tricam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Scenes, the reference rig, textures, meshes and the udev rule: what the virtual rig and the tools look up
+# (tricam::findDataFile: $TRICAM_DATA_DIR, then share/tricam, then the source tree).
+install(DIRECTORY data/scenes data/rigs data/textures data/meshes data/udev DESTINATION ${CMAKE_INSTALL_DATADIR}/tricam)
 install(EXPORT tricamTargets NAMESPACE tricam:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tricam)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/tricamConfig.cmake.in ${CMAKE_BINARY_DIR}/tricamConfig.cmake

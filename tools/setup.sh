@@ -7,7 +7,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${2:-$here/build}
 
 pkgs=(libpcl-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libusb-1.0-0-dev libboost-all-dev libeigen3-dev
-      libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config)
+      libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config pcl-tools)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

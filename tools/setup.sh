@@ -25,10 +25,9 @@ case "$mode" in
   main)
     cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=OFF -DTRICAM_BUILD_BENCHMARKS=OFF
     cmake --build "$build" -j"$jobs"
-    # The main job: the occlusion detectors scored against Middlebury's ground truth (tsukuba, venus, teddy).
-    for scene in tsukuba:16 venus:8 teddy:4; do
-      "$build/bin/tricam-occlusion-eval" --middlebury "$here/data/middlebury/${scene%%:*}" --scale "${scene##*:}"
-    done
+    # The main job: the grabber on the virtual rig's demo scene (the paper's Fig. 7) — 10 fused frame sets,
+    # binary PCDs (PointXYZRGBA and tricam::PointFused) in ./tricam_out, per-frame occlusion statistics.
+    "$build/bin/tricam-grab" --frames 10 --out "${TRICAM_OUT:-tricam_out}"
     ;;
   test)
     cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON

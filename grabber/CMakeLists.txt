@@ -24,6 +24,8 @@ install(TARGETS tricam_core tricam_pcl EXPORT tricamTargets LIBRARY DESTINATION 
 add_library(tricam_sim src/sim/raycast.cpp src/sim/mesh_io.cpp src/sim/scene.cpp src/sim/tof_sensor.cpp
                        src/sim/color_sensor.cpp src/sim/virtual_rig.cpp)
 add_library(tricam::sim ALIAS tricam_sim)
+# No errno from libm calls: lets GCC inline sqrt and friends in the renderer's inner loops (no change in results).
+target_compile_options(tricam_sim PRIVATE -fno-math-errno)
 set_target_properties(tricam_sim PROPERTIES EXPORT_NAME sim)
 target_link_libraries(tricam_sim PUBLIC tricam_core Eigen3::Eigen opencv_core
                                  PRIVATE opencv_imgcodecs opencv_imgproc pcl_io pcl_common)

@@ -58,6 +58,7 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   const float gain = static_cast<float>(params_.gain) / static_cast<float>(nn);
   const float sigma = static_cast<float>(params_.noise_sigma);
   const std::uint64_t noise_key = rnd::frameKey(seed, static_cast<std::uint64_t>(frame), 100 + stream);
+  const float* normal_q = rnd::normalTable().q;
   Ray ray;
   ray.origin = cam_to_world.translation();
   Hit hit;
@@ -73,11 +74,11 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         if (geometry.intersect(ray, hit)) lin += shade(hit, objects[hit.object].material, light, ray.dir);
       }
       lin *= gain;
-      const std::uint64_t pixel_key = rnd::at(noise_key, i);
+      const std::uint64_t pixel_key = rnd::at(noise_key, i);  // 3 × 12 bits: one normal draw per channel
       for (int ch = 0; ch < 3; ++ch) {
         const float v = std::clamp(lin[ch], 0.f, 1.f);
         float enc = gamma_lut_[static_cast<int>(v * kLutSize + 0.5f)];
-        if (sigma > 0) enc += sigma * rnd::normalFast(pixel_key + static_cast<std::uint64_t>(ch));
+        if (sigma > 0) enc += sigma * normal_q[(pixel_key >> (12 * ch)) & 4095];
         row[3 * c + (2 - ch)] = static_cast<std::uint8_t>(std::clamp(enc, 0.f, 255.f) + 0.5f);
       }
     }

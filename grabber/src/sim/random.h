@@ -33,13 +33,26 @@ inline double normal(std::uint64_t k) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-/// Cheap approximately normal draw (mean 0, variance 1): the sum of four 16-bit uniforms (Irwin–Hall),
-/// for sensor noise where millions are drawn per frame. Support ±√12·… ≈ ±3.46σ.
-inline float normalFast(std::uint64_t k) {
-  const std::uint64_t h = mix(k);
-  const float s = static_cast<float>((h & 0xFFFF) + ((h >> 16) & 0xFFFF) + ((h >> 32) & 0xFFFF) + (h >> 48));
-  // mean 4·32767.5, variance 4·(65536² − 1)/12
-  return (s - 131070.f) * (1.f / 37837.2f);
+/// Standard-normal quantiles at (k + ½) / 4096: a 64-bit hash gives five normal draws by table lookup
+/// (12 bits each), for the CCD's per-pixel noise where one hash per pixel must serve three channels.
+struct NormalTable {
+  float q[4096];
+  NormalTable() {
+    for (int k = 0; k < 4096; ++k) {
+      // Inverse normal CDF by bisection on erfc (once, at start-up).
+      const double p = (k + 0.5) / 4096.0;
+      double lo = -10, hi = 10;
+      for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      q[k] = static_cast<float>(0.5 * (lo + hi));
+    }
+  }
+};
+inline const NormalTable& normalTable() {
+  static const NormalTable t;
+  return t;
 }
 
 }  // namespace rnd

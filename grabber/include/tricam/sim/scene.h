@@ -35,7 +35,7 @@ struct Patch {
  * the SR4000's 850 nm, which sets the ToF amplitude; the checker's dark squares use `checker_nir_dark`. */
 struct Material {
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};
-  cv::Mat texture;
+  cv::Mat texture;                 ///< CV_8UC3 BGR
   std::string texture_path;
   Eigen::Vector2f uv_scale{1.f, 1.f};
   float nir = 0.7f;

@@ -85,7 +85,7 @@ class TofSensor {
 
 /** \brief CCD model: one (or supersample²) ray per pixel through the distorted lens, albedo from the
  * material, Lambert shading with ambient + one directional light, exposure gain, gamma encoding through a
- * table, and Gaussian-like sensor noise (Irwin–Hall); 8-bit BGR output. A ray that meets nothing is black. */
+ * table, and Gaussian sensor noise (4096 normal quantiles indexed by a per-pixel hash); 8-bit BGR output. A ray that meets nothing is black. */
 class ColorSensor {
  public:
   ColorSensor() = default;

@@ -32,7 +32,17 @@ case "$mode" in
   test)
     cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON
     cmake --build "$build" -j"$jobs"
-    cd "$build" && ctest --output-on-failure -j"$jobs"
+    (cd "$build" && ctest --output-on-failure -j"$jobs")
+    # The grabber's threading under ThreadSanitizer: a second build of its test binary with -fsanitize=thread,
+    # running the start/stop, stop-from-callback, fault, trigger and playback tests (TRICAM_SKIP_TSAN=1 skips).
+    if [ "${TRICAM_SKIP_TSAN:-0}" != "1" ]; then
+      tsan="$build-tsan"
+      cmake -S "$here" -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRICAM_BUILD_BENCHMARKS=OFF \
+            -DCMAKE_C_FLAGS=-fsanitize=thread -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread
+      cmake --build "$tsan" -j"$jobs" --target tricam-test-grabber
+      TSAN_OPTIONS="halt_on_error=1 suppressions=$here/test/grabber/tsan.supp" "$tsan/bin/tricam-test-grabber" \
+        --gtest_filter='GrabberThreads.*:GrabberFaults.*:GrabberOptions.*:GrabberPlayback.*:Synchronizer.*:Sr4000Device.*:OpenCvCamera.*'
+    fi
     ;;
   *)
     echo "usage: bash tools/setup.sh main|test [build-dir]" >&2

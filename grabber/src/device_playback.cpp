@@ -46,12 +46,22 @@ class PlaybackDevice : public Device {
   }
   bool blocking() const override { return !options_.realtime; }
 
+  // `control_` serialises start() and stop() across threads; the playback thread never takes it.
   void start(const DeviceCallbacks& cb) override {
-    stop();
-    stop_ = false;
+    std::lock_guard<std::mutex> control(control_);
+    halt();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = false;
+      triggers_ = 0;
+    }
     thread_ = std::thread([this, cb] { run(cb); });
   }
   void stop() noexcept override {
+    std::lock_guard<std::mutex> control(control_);
+    halt();
+  }
+  void halt() noexcept {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -59,6 +69,7 @@ class PlaybackDevice : public Device {
     cv_.notify_all();
     if (thread_.joinable()) thread_.join();
   }
+
   bool trigger() override {
     if (!options_.trigger) return false;
     {
@@ -126,7 +137,7 @@ class PlaybackDevice : public Device {
   PlaybackOptions options_;
   std::unique_ptr<RecordingReader> reader_;
   double period_ = 0, duration_ = 0;
-  std::mutex mutex_;
+  std::mutex mutex_, control_;
   std::condition_variable cv_;
   std::atomic<bool> stop_{false};
   std::uint64_t triggers_ = 0;

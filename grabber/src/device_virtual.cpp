@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
 
 #include <tricam/sim/virtual_rig.h>
@@ -34,13 +35,18 @@ class VirtualDevice : public Device {
   // Rendering paces itself; when not real time the consumer's pace is taken (no frame is dropped).
   bool blocking() const override { return !options_.realtime; }
 
+  // start() and stop() may be called from different threads (stop() from a grabber callback while the
+  // user's thread is still in start()): `control_` serialises them; the capture thread never takes it.
   void start(const DeviceCallbacks& cb) override {
-    stop();
+    std::lock_guard<std::mutex> lock(control_);
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
     stop_ = false;
     thread_ = std::thread([this, cb] { run(cb); });
   }
   void stop() noexcept override {
     stop_ = true;
+    std::lock_guard<std::mutex> lock(control_);
     if (thread_.joinable()) thread_.join();
   }
 
@@ -94,6 +100,7 @@ class VirtualDevice : public Device {
   sim::Scene scene_;
   std::unique_ptr<sim::VirtualRig> rig_;
   std::atomic<bool> stop_{false};
+  std::mutex control_;
   std::thread thread_;
 };
 

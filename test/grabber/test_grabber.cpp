@@ -67,7 +67,9 @@ class FakeDevice : public Device {
   bool blocking() const override { return true; }
   const Rig* rig() const override { return &rig_; }
   void start(const DeviceCallbacks& cb) override {
-    stop();
+    std::lock_guard<std::mutex> lock(control_);
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
     stop_ = false;
     thread_ = std::thread([this, cb] {
       for (int k = 0; k < sets_ && !stop_; ++k) {
@@ -91,10 +93,12 @@ class FakeDevice : public Device {
   }
   void stop() noexcept override {
     stop_ = true;
+    std::lock_guard<std::mutex> lock(control_);
     if (thread_.joinable()) thread_.join();
   }
 
  private:
+  std::mutex control_;
   Rig rig_;
   int sets_, kill_stream_, kill_after_;
   std::shared_ptr<const TofImage> tof_;

@@ -60,6 +60,7 @@ TofParams quiet() {
 void renderRows(const TofSensor& s, const World& w, int frame, TofFrame& f, TofTruth* t, int r0, int r1,
                 std::uint64_t seed = 1) {
   if (f.width == 0) f.resize(s.model().width, s.model().height);
+  f.range_m = s.range();
   s.render(w.geometry, w.objects, Eigen::Isometry3f::Identity(), seed, frame, f, t, r0, r1);
   s.finish(f, r0, r1);
 }

@@ -97,7 +97,6 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
   const Eigen::Vector3f origin = tof_to_world.translation();
   const float k_amp = static_cast<float>(params_.amplitude_scale * params_.integration_ms);
   const double phase_per_m = kTwoPi / range_;
-  out.range_m = range_;
   Hit hit;
   for (int r = row_begin; r < row_end; ++r) {
     for (int c = 0; c < w; ++c) {

@@ -110,6 +110,7 @@ void VirtualRig::render(int frame, FrameSet& out, GroundTruth* truth) {
     truth->status.assign(nc, std::vector<std::uint8_t>(n, kNoDepth));
   }
   const Eigen::Isometry3f tof_to_world = tofPose(frame);
+  out.tof.range_m = tof_.range();
   parallelRows(tm.height, [&](int r0, int r1) {
     tof_.render(geometry_, scene_.objects, tof_to_world, scene_.seed, frame, out.tof, truth ? &truth->tof : nullptr, r0, r1);
   });

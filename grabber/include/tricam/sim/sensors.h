@@ -63,7 +63,8 @@ class TofSensor {
   double sigma(double amplitude) const;
   /// Renders rows [row_begin, row_end) of a frame into the scratch buffers and `amplitude`. `tof_to_world`
   /// poses the camera; `objects` gives the materials (index = SceneGeometry object index). `truth` may be
-  /// null. Call finish() for every row once all rows are rendered.
+  /// null. Call finish() for every row once all rows are rendered. (`out.range_m` is the caller's to set:
+  /// rows may be rendered on several threads.)
   void render(const SceneGeometry& geometry, const std::vector<SceneObject>& objects,
               const Eigen::Isometry3f& tof_to_world, std::uint64_t seed, int frame, TofFrame& out,
               TofTruth* truth, int row_begin, int row_end) const;

@@ -32,6 +32,7 @@ add_subdirectory(filters/pcl)
 add_subdirectory(tools)
 add_subdirectory(tools/view) # tricam-view: offscreen inspection (PCL visualization, VTK)
 add_subdirectory(tools/calibrate) # tricam-calibrate: checkerboard calibration of the rig
+add_subdirectory(recognition)
 if(TRICAM_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
 endif()

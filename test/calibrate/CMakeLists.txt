@@ -51,11 +51,45 @@ add_test(NAME calib.cli.missing_files
          COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 "-DEXPECT_REGEX=--images left=/nonexistent/\\*\\.png: no file matches"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
                  --board 9x6 --square 0.025 --images left=/nonexistent/*.png --images right=${stereo}/right*.jpg)
-add_test(NAME calib.cli.recording_not_supported
-         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=2 "-DEXPECT_REGEX=--recording /some/dir: .*not yet supported"
+add_test(NAME calib.cli.recording_missing
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 "-DEXPECT_REGEX=/nonexistent/recording: not a recording \\(no index\\.csv\\)"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
-                 --board 9x6 --square 0.025 --recording /some/dir)
+                 --board 8x6 --square 0.06 --recording /nonexistent/recording)
+add_test(NAME calib.cli.recording_and_images
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=2 "-DEXPECT_REGEX=either --recording DIR or --images"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
+                 --board 9x6 --square 0.025 --recording /some/dir --images left=${stereo}/left*.jpg)
 add_test(NAME calib.cli.ambiguous_board
-         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 "-DEXPECT_REGEX=board 7x5: the corner numbering is ambiguous"
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 "-DEXPECT_REGEX=board 6x6: the corner numbering is ambiguous"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
-                 --board 7x5 --square 0.025 --images left=${stereo}/left*.jpg --images right=${stereo}/right*.jpg)
+                 --board 6x6 --square 0.025 --images left=${stereo}/left*.jpg --images right=${stereo}/right*.jpg)
+
+# Virtual-rig acceptance: tricam-grab renders the calibration scene (18 poses of an 8x6-inner-corner board,
+# half-turn symmetric) into a recording in the build tree; tricam-calibrate calibrates from it; the result
+# must be within 0.5 % (focal lengths), 1 px (principal points), 2 mm and 0.2 deg (CCD poses) of the truth.
+add_executable(tricam-calib-rig-compare rig_compare.cpp)
+target_link_libraries(tricam-calib-rig-compare PRIVATE tricam_core)
+set(virtual_rec ${CMAKE_CURRENT_BINARY_DIR}/virtual_rig_recording)
+add_test(NAME calib.virtual.record
+         COMMAND ${CMAKE_COMMAND} -DMODE=record -DGRAB=$<TARGET_FILE:tricam-grab>
+                 -DSCENE=${TRICAM_DATA_DIR}/scenes/checkerboard.yaml -DFRAMES=18 -DDIR=${virtual_rec}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cmake)
+set_tests_properties(calib.virtual.record PROPERTIES FIXTURES_SETUP calib_virtual_recording TIMEOUT 120)
+add_test(NAME calib.virtual.acceptance
+         COMMAND ${CMAKE_COMMAND} -DMODE=calibrate -DCALIBRATE=$<TARGET_FILE:tricam-calibrate>
+                 -DCOMPARE=$<TARGET_FILE:tricam-calib-rig-compare> -DDIR=${virtual_rec}
+                 -DTRUTH=${TRICAM_DATA_DIR}/rigs/tricam.yaml -DOUT=${CMAKE_CURRENT_BINARY_DIR}/virtual_rig_calibrated.yaml
+                 "-DARGS=--board;8x6;--square;0.06" -P ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cmake)
+set_tests_properties(calib.virtual.acceptance PROPERTIES FIXTURES_REQUIRED calib_virtual_recording TIMEOUT 120)
+add_test(NAME calib.virtual.acceptance_joint
+         COMMAND ${CMAKE_COMMAND} -DMODE=calibrate -DCALIBRATE=$<TARGET_FILE:tricam-calibrate>
+                 -DCOMPARE=$<TARGET_FILE:tricam-calib-rig-compare> -DDIR=${virtual_rec}
+                 -DTRUTH=${TRICAM_DATA_DIR}/rigs/tricam.yaml -DOUT=${CMAKE_CURRENT_BINARY_DIR}/virtual_rig_calibrated_joint.yaml
+                 "-DARGS=--board;8x6;--square;0.06;--joint" -P ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cmake)
+set_tests_properties(calib.virtual.acceptance_joint PROPERTIES FIXTURES_REQUIRED calib_virtual_recording TIMEOUT 120)
+# The checker must be able to fail: a rig 0.6 % off in the ToF's fx and 2.5 mm off in the left camera's t.
+add_test(NAME calib.virtual.compare_detects_errors
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1
+                 "-DEXPECT_REGEX=tof fx error +0\\.59[0-9]+ % +\\(limit 0\\.5\\)  FAIL.*left translation error +2\\.5000 mm +\\(limit 2\\)  FAIL.*OUT OF TOLERANCE"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calib-rig-compare>
+                 ${TRICAM_DATA_DIR}/rigs/tricam.yaml ${CMAKE_CURRENT_SOURCE_DIR}/perturbed_rig.yaml)

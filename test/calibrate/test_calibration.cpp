@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -237,10 +238,81 @@ TEST(Calibration, DifferentViewCountsAcrossCamerasAreAnError) {
 }
 
 TEST(Calibration, AmbiguousBoardIsRejected) {
-  EXPECT_THROW((calib::Board{cv::Size(7, 5), 0.03}.validate()), calib::CalibrationError);  // 7 + 5 even
-  EXPECT_THROW((calib::Board{cv::Size(6, 6), 0.03}.validate()), calib::CalibrationError);
+  EXPECT_THROW((calib::Board{cv::Size(6, 6), 0.03}.validate()), calib::CalibrationError);  // quarter turn
   EXPECT_THROW((calib::Board{cv::Size(9, 6), 0.0}.validate()), calib::CalibrationError);
   EXPECT_NO_THROW((calib::Board{cv::Size(9, 6), 0.03}.validate()));
+  // Half-turn symmetric (cols + rows even): accepted, the numbering is resolved across cameras.
+  EXPECT_NO_THROW((calib::Board{cv::Size(8, 6), 0.03}.validate()));
+  EXPECT_TRUE((calib::Board{cv::Size(8, 6), 0.03}.halfTurnSymmetric()));
+  EXPECT_FALSE((calib::Board{cv::Size(9, 6), 0.03}.halfTurnSymmetric()));
+}
+
+TEST(Calibration, HalfTurnMapsCornerKToCornerNMinus1MinusK) {
+  const calib::Board b{cv::Size(8, 6), 0.05};
+  const auto obj = b.objectPoints();
+  const Pose h = b.halfTurn();
+  for (std::size_t k = 0; k < obj.size(); ++k) {
+    const double in[3] = {obj[k].x, obj[k].y, obj[k].z};
+    double out[3];
+    h.apply(in, out);
+    const auto& want = obj[obj.size() - 1 - k];
+    EXPECT_NEAR(out[0], want.x, 1e-6);  // objectPoints are float
+    EXPECT_NEAR(out[1], want.y, 1e-6);
+    EXPECT_NEAR(out[2], 0.0, 1e-12);
+  }
+}
+
+/// An 8×6 board (half-turn symmetric) seen by the ToF and two colour cameras, with each camera's corner order
+/// reversed in some views as a detector may return it; the ToF misses views 0–2 (the colour cameras must
+/// then agree with each other).
+TEST(Calibration, SymmetricBoardNumberingIsAlignedAcrossCameras) {
+  const calib::Board b{cv::Size(8, 6), 0.045};
+  const Pose to_right = Pose::fromRvecTvec({-0.01, 0.015, -0.004}, {-0.065, -0.001, 0.003});
+  cv::RNG rng(11);
+  std::vector<CameraViews> cams(3);
+  const char* names[3] = {"tof", "left", "right"};
+  const std::vector<Pose> poses = test::boardPoses(18, b);
+  std::vector<std::vector<std::size_t>> reversed(3);
+  for (int c = 0; c < 3; ++c) cams[c].name = names[c];
+  for (std::size_t k = 0; k < poses.size(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      const CameraModel m = c == 0 ? test::tofModel() : test::colourModel();
+      const Pose p = c == 0 ? poses[k] : (c == 1 ? test::tofToColour() : to_right).compose(poses[k]);
+      auto corners = test::project(m, p, b);
+      if (corners) test::addNoise(*corners, rng, c == 0 ? 0.05 : 0.1);
+      if (c == 0 && k < 3) corners.reset();
+      if (corners && (k * 7 + static_cast<std::size_t>(c) * 3) % 5 < 2) {  // a mix of orders per camera and view
+        std::reverse(corners->begin(), corners->end());
+        reversed[c].push_back(k);
+      }
+      cams[c].labels.push_back(std::string(names[c]) + std::to_string(k) + ".png");
+      cams[c].sizes.emplace_back(m.width, m.height);
+      cams[c].corners.push_back(corners);
+    }
+  calib::RigOptions opts;
+  opts.joint = true;
+  const calib::RigCalibration cal = calib::calibrateRig(cams, 0, b, opts);
+  ASSERT_EQ(cal.pairs.size(), 2u);
+  EXPECT_TRUE(cal.cameras[0].half_turned.empty());  // the reference keeps its order
+  // Every view of a colour camera ends up numbered like the ToF's view (or, views 0–2, like the left camera's).
+  auto isReversed = [&](int c, std::size_t k) {
+    return std::find(reversed[c].begin(), reversed[c].end(), k) != reversed[c].end();
+  };
+  for (int c = 1; c < 3; ++c)
+    for (std::size_t k : cal.cameras[c].views) {
+      const bool turned = std::find(cal.cameras[c].half_turned.begin(), cal.cameras[c].half_turned.end(), k) !=
+                          cal.cameras[c].half_turned.end();
+      // Views 0–2: the left camera (no ToF view to follow) keeps its order and the right one follows it.
+      const bool want = k < 3 ? (c == 1 ? false : isReversed(2, k) != isReversed(1, k))
+                              : isReversed(c, k) != isReversed(0, k);
+      EXPECT_EQ(turned, want) << names[c] << " view " << k;
+    }
+  EXPECT_LT(translationError(cal.pairs[0].pose, test::tofToColour()), 0.002);
+  EXPECT_LT(rotationErrorDeg(cal.pairs[0].pose, test::tofToColour()), 0.2);
+  EXPECT_LT(translationError(cal.pairs[1].pose, to_right), 0.002);
+  EXPECT_LT(rotationErrorDeg(cal.pairs[1].pose, to_right), 0.2);
+  // The joint refinement shares one board pose per view: every camera's corners must fit it.
+  for (double r : cal.camera_joint_rms) EXPECT_LT(r, 0.25);
 }
 
 TEST(Calibration, EpipolarErrorOfAVerticalShiftIsTwiceTheShift) {

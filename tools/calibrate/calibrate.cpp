@@ -13,24 +13,60 @@
 
 #include <tricam/calibration.h>
 #include <tricam/cli.h>
+#include <tricam/recording.h>
 
 namespace {
 
 const char* kUsage =
     "usage: tricam-calibrate --board COLSxROWS --square METRES --images NAME=GLOB --images NAME=GLOB [...]\n"
     "                        [--reference NAME] [--out rig.yaml] [--json] [--joint] [--k3 auto|free|zero]\n"
-    "                        [--tof-distance GLOB]\n"
-    "       tricam-calibrate --recording DIR ...   (not yet supported)\n"
-    "  Calibrates every camera from checkerboard images (COLSxROWS inner corners, e.g. 9x6), then each camera's\n"
-    "  pose relative to the reference camera (default: the first named; it becomes the rig's ToF entry).\n"
+    "                        [--tangential auto|free|zero] [--tof-distance GLOB]\n"
+    "       tricam-calibrate --board COLSxROWS --square METRES --recording DIR\n"
+    "                        [--reference NAME] [--out rig.yaml] [--json] [--joint] [--k3 auto|free|zero]\n"
+    "                        [--amplitude plain|conv] [--tof-offset]\n"
+    "  Calibrates every camera from checkerboard images (COLSxROWS inner corners, e.g. 9x6 or 8x6), then each\n"
+    "  camera's pose relative to the reference camera (default: the first named; it becomes the rig's ToF entry).\n"
     "  Images of the same index (sorted glob order) across cameras are simultaneous captures.\n"
+    "  --recording     a tricam recording (tricam-grab --record): per frame set the ToF amplitude image and each\n"
+    "                  colour camera's image; cameras are named as in the recording's rig, the ToF is the\n"
+    "                  default reference\n"
+    "  --amplitude     (recording) plain (default): the amplitude scaled by its 99th percentile; conv: amplitude\n"
+    "                  x distance^2 first (the SR4000's AM_CONV_GRAY)\n"
+    "  --tof-offset    (recording) fit a constant ToF distance offset from the recording's points\n"
     "  --joint         refine all intrinsics and poses together (bundle adjustment) after the pairwise step\n"
     "  --k3            auto (default): estimate k3 only where it lowers a camera's RMS by more than 2 %;\n"
     "                  free: always; zero: never\n"
+    "  --detector      [NAME=]auto|classic|sb: corner detector for camera NAME (or all); auto: sector-based\n"
+    "                  first on upsampled (small) images, classic + cornerSubPix first on the others\n"
+    "  --tangential    p1, p2: free (default), zero, or auto (only where that lowers the RMS by > 2 %)\n"
     "  --tof-distance  distance images of the reference (ToF) camera, same order as its --images (32-bit float\n"
     "                  TIFF/EXR in metres or 16-bit PNG in millimetres): fits a constant distance offset\n"
     "  --out           write the rig file (Rig::save YAML) the grabber loads\n"
     "  --json          one JSON object on stdout (the report then goes to stderr)\n";
+
+/// --detector [NAME=]auto|classic|sb: per camera (or, without NAME, for every camera).
+std::map<std::string, tricam::calib::DetectionOptions::Method> g_detector;
+
+tricam::calib::DetectionOptions detectionFor(const std::string& camera) {
+  tricam::calib::DetectionOptions o;
+  auto it = g_detector.find(camera);
+  if (it == g_detector.end()) it = g_detector.find("");
+  if (it != g_detector.end()) o.method = it->second;
+  return o;
+}
+
+void parseDetectors(const tricam::cli::Args& args) {
+  for (const std::string& spec : args.getAll("detector")) {
+    const auto eq = spec.find('=');
+    const std::string name = eq == std::string::npos ? "" : spec.substr(0, eq);
+    const std::string m = eq == std::string::npos ? spec : spec.substr(eq + 1);
+    using M = tricam::calib::DetectionOptions::Method;
+    if (m == "auto") g_detector[name] = M::kAuto;
+    else if (m == "classic") g_detector[name] = M::kClassic;
+    else if (m == "sb") g_detector[name] = M::kSectorBased;
+    else throw tricam::cli::UsageError("--detector: expected [NAME=]auto|classic|sb, got '" + spec + "'");
+  }
+}
 
 struct CameraInput {
   std::string name, glob;
@@ -117,13 +153,76 @@ std::vector<tricam::calib::CameraViews> detectAll(const std::vector<CameraInput>
       if (img.empty()) throw std::runtime_error(f + ": cannot read the image");
       v.labels.push_back(f);
       v.sizes.push_back(img.size());
-      v.corners.push_back(tricam::calib::detectCorners(img, board));
+      v.corners.push_back(tricam::calib::detectCorners(img, board, detectionFor(c.name)));
       progress.step(f);
     }
     v.imageSize();  // sizes must agree within a camera (throws naming the files)
     out.push_back(std::move(v));
   }
   return out;
+}
+
+/// What a recording gives the calibration: per camera (the ToF first, then the rig's colour cameras) its
+/// views, and the ToF's radial distance per frame set (for --tof-offset).
+struct RecordingInput {
+  std::vector<tricam::calib::CameraViews> views;
+  std::vector<cv::Mat> tof_distance;
+};
+
+std::string frameFile(const std::string& dir, std::uint64_t index, const std::string& what) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06llu_", static_cast<unsigned long long>(index));
+  return dir + "/" + buf + what;
+}
+
+RecordingInput detectRecording(const std::string& dir, const tricam::calib::Board& board, bool am_conv) {
+  const tricam::RecordingReader reader(dir);
+  const tricam::Rig& rig = reader.rig();
+  if (reader.frames() == 0)
+    throw std::runtime_error("--recording " + dir + ": the recording holds no complete frame set" +
+                             (reader.damage().empty() ? std::string() : " (" + reader.damage() + ")"));
+  if (!reader.damage().empty()) std::cerr << "tricam-calibrate: warning: " << reader.damage() << "\n";
+  RecordingInput in;
+  in.views.resize(1 + rig.cameras.size());
+  in.views[0].name = rig.tof_name;
+  for (std::size_t c = 0; c < rig.cameras.size(); ++c) in.views[c + 1].name = rig.cameras[c].name;
+  Progress progress(reader.frames() * in.views.size());
+  for (std::size_t k = 0; k < reader.frames(); ++k) {
+    const tricam::RawFrameSet::ConstPtr set = reader.read(k);
+    // ToF: the amplitude image (radial distance |xyz| for AM_CONV_GRAY and the offset fit).
+    const tricam::TofImage& tof = *set->tof;
+    cv::Mat dist(tof.height, tof.width, CV_32F);
+    for (std::size_t i = 0; i < tof.size(); ++i) {
+      const float x = tof.x[i], y = tof.y[i], z = tof.z[i];
+      const float d = std::sqrt(x * x + y * y + z * z);
+      dist.at<float>(static_cast<int>(i)) = std::isfinite(d) && d > 0 ? d : 0.f;
+    }
+    const cv::Mat raw(tof.height, tof.width, CV_16UC1, const_cast<std::uint16_t*>(tof.amplitude.data()));
+    const cv::Mat amp = tricam::calib::tofAmplitudeImage(raw, am_conv ? dist : cv::Mat());
+    const std::string tof_file = frameFile(dir, set->index, "amplitude.png");
+    in.views[0].labels.push_back(tof_file);
+    in.views[0].sizes.push_back(amp.size());
+    in.views[0].corners.push_back(tricam::calib::detectCorners(amp, board, detectionFor(rig.tof_name)));
+    in.tof_distance.push_back(dist);
+    progress.step(tof_file);
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+      auto& v = in.views[c + 1];
+      const std::string file = frameFile(dir, set->index, rig.cameras[c].name + ".png");
+      const auto& img = c < set->images.size() ? set->images[c] : nullptr;
+      if (img && !img->empty()) {
+        v.labels.push_back(file);
+        v.sizes.push_back(img->size());
+        v.corners.push_back(tricam::calib::detectCorners(*img, board, detectionFor(v.name)));
+      } else {  // no image in this set: a view that camera cannot contribute
+        v.labels.push_back(file + " (no image in frame set " + std::to_string(set->index) + ")");
+        v.sizes.push_back(cv::Size(rig.cameras[c].model.width, rig.cameras[c].model.height));
+        v.corners.push_back(std::nullopt);
+      }
+      progress.step(file);
+    }
+  }
+  for (const auto& v : in.views) v.imageSize();
+  return in;
 }
 
 std::vector<cv::Mat> loadDistances(const std::string& pattern, std::size_t expected, const std::string& ref) {
@@ -172,7 +271,8 @@ void printText(std::ostream& out, const Report& r) {
     out << "camera '" << cc.name << "' (" << m.width << "x" << m.height << "): RMS " << fmt("%.4f", cc.rms)
         << " px over " << cc.views.size() << " of " << r.views[c].size() << " views; k3 "
         << (cc.k3_free ? "estimated" : "fixed at 0") << " (RMS with k3 = 0: " << fmt("%.4f", cc.rms_k3_zero)
-        << " px)\n";
+        << " px); p1 p2 " << (cc.tangential_free ? "estimated" : "fixed at 0") << " (RMS with p1 = p2 = k3 = 0: "
+        << fmt("%.4f", cc.rms_tangential_zero) << " px)\n";
     out << "  fx " << fmt("%.3f", m.fx) << "  fy " << fmt("%.3f", m.fy) << "  cx " << fmt("%.3f", m.cx) << "  cy "
         << fmt("%.3f", m.cy) << "  k1 " << fmt("%.5f", m.dist[0]) << "  k2 " << fmt("%.5f", m.dist[1]) << "  p1 "
         << fmt("%.5f", m.dist[2]) << "  p2 " << fmt("%.5f", m.dist[3]) << "  k3 " << fmt("%.5f", m.dist[4])
@@ -182,6 +282,12 @@ void printText(std::ostream& out, const Report& r) {
           << "\n";
     for (const auto& d : cc.dropped)
       out << "    dropped view " << d.view << "  " << r.views[c].labels[d.view] << ": " << d.reason << "\n";
+    if (!cc.half_turned.empty()) {
+      out << "    corner order reversed (half-turn-symmetric board) to agree with '" << cal.cameras[cal.reference].name
+          << "' in view(s)";
+      for (std::size_t v : cc.half_turned) out << " " << v;
+      out << "\n";
+    }
   }
   auto printPair = [&](const tricam::calib::PairCalibration& p, const char* what) {
     out << "pair '" << p.reference << "' -> '" << p.camera << "' (" << what << "): stereo RMS " << fmt("%.4f", p.rms)
@@ -228,6 +334,7 @@ void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
     for (double d : m.dist) j.value("", d);
     j.endArray();
     j.value("k3_free", cc.k3_free).value("rms_k3_zero", cc.rms_k3_zero);
+    j.value("tangential_free", cc.tangential_free).value("rms_tangential_zero", cc.rms_tangential_zero);
     if (cal.joint) j.value("joint_rms", cal.camera_joint_rms[c]);
     j.beginArray("views");
     for (std::size_t k = 0; k < cc.views.size(); ++k)
@@ -235,6 +342,8 @@ void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
     j.endArray().beginArray("dropped");
     for (const auto& d : cc.dropped)
       j.beginObject().value("index", d.view).value("file", r.views[c].labels[d.view]).value("reason", d.reason).endObject();
+    j.endArray().beginArray("half_turned");
+    for (std::size_t v : cc.half_turned) j.value("", v);
     j.endArray().endObject();
   }
   j.endObject();
@@ -275,29 +384,49 @@ void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "joint", "help"},
-                   {"board", "square", "images", "reference", "out", "recording", "tof-distance", "k3"});
+    cli::Args args(argc, argv, {"json", "joint", "help", "tof-offset"},
+                   {"board", "square", "images", "reference", "out", "recording", "tof-distance", "k3", "amplitude", "tangential", "detector"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
-    if (args.has("recording"))
-      throw cli::UsageError("--recording " + args.get("recording") +
-                            ": calibrating from a recording (issue 4) is not yet supported; give the images of "
-                            "each camera with --images NAME=GLOB");
     if (!args.positional().empty()) throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
+    const bool from_recording = args.has("recording");
+    if (from_recording && args.has("images"))
+      throw cli::UsageError("give either --recording DIR or --images NAME=GLOB, not both");
+    if (from_recording && args.has("tof-distance"))
+      throw cli::UsageError("--tof-distance is for --images; with --recording use --tof-offset");
+    if (!from_recording && (args.has("tof-offset") || args.has("amplitude")))
+      throw cli::UsageError("--tof-offset and --amplitude need --recording DIR");
+    const std::string amplitude = args.get("amplitude", "plain");
+    if (amplitude != "plain" && amplitude != "conv")
+      throw cli::UsageError("--amplitude: expected plain or conv, got '" + amplitude + "'");
     const calib::Board board = parseBoard(args);
-    const std::vector<CameraInput> inputs = parseImages(args);
+    parseDetectors(args);
+    std::vector<calib::CameraViews> views;
+    std::vector<cv::Mat> recorded_distance;
+    if (from_recording) {
+      RecordingInput rec = detectRecording(args.get("recording"), board, amplitude == "conv");
+      views = std::move(rec.views);
+      recorded_distance = std::move(rec.tof_distance);
+    } else {
+      views = detectAll(parseImages(args), board);
+    }
     std::size_t reference = 0;
     if (args.has("reference")) {
-      while (reference < inputs.size() && inputs[reference].name != args.get("reference")) ++reference;
-      if (reference == inputs.size())
-        throw cli::UsageError("--reference " + args.get("reference") + ": no camera of that name among --images");
+      while (reference < views.size() && views[reference].name != args.get("reference")) ++reference;
+      if (reference == views.size())
+        throw cli::UsageError("--reference " + args.get("reference") + ": no camera of that name among " +
+                              (from_recording ? "the recording's cameras" : "--images"));
     }
-    const std::vector<calib::CameraViews> views = detectAll(inputs, board);
 
     calib::RigOptions opts;
     const std::string k3 = args.get("k3", "auto");
+    const std::string tangential = args.get("tangential", "free");
+    if (tangential == "free") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kFree;
+    else if (tangential == "zero") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kZero;
+    else if (tangential != "auto")
+      throw cli::UsageError("--tangential: expected auto, free or zero, got '" + tangential + "'");
     if (k3 == "free") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kFree;
     else if (k3 == "zero") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kZero;
     else if (k3 != "auto") throw cli::UsageError("--k3: expected auto, free or zero, got '" + k3 + "'");
@@ -308,9 +437,12 @@ int main(int argc, char** argv) {
       cal.rig.validate("calibration result");
     }
     std::optional<calib::DistanceOffsetFit> offset;
-    if (args.has("tof-distance")) {
+    if (args.has("tof-offset") && reference != 0)
+      throw cli::UsageError("--tof-offset needs the ToF ('" + views[0].name + "') as the reference camera");
+    if (args.has("tof-distance") || args.has("tof-offset")) {
       const auto& ref = cal.cameras[reference];
-      const std::vector<cv::Mat> dist = loadDistances(args.get("tof-distance"), views[reference].size(), ref.name);
+      const std::vector<cv::Mat> dist = args.has("tof-offset") ? recorded_distance
+                                        : loadDistances(args.get("tof-distance"), views[reference].size(), ref.name);
       std::vector<const Pose*> poses;
       for (std::size_t v = 0; v < dist.size(); ++v) poses.push_back(ref.boardPose(v));
       offset = calib::fitTofDistanceOffset(ref.model, board, dist, poses);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <optional>
 
 #include <opencv2/calib3d.hpp>
 
@@ -42,8 +43,8 @@ CameraModel modelFromCv(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
 
 struct ZhangResult {
   CameraModel model;
-  double rms = 0, rms_k3_zero = 0;
-  bool k3_free = false;
+  double rms = 0, rms_k3_zero = 0, rms_tangential_zero = 0;
+  bool k3_free = false, tangential_free = true;
   std::vector<double> view_rms;
   std::vector<Pose> poses;
 };
@@ -58,14 +59,41 @@ ZhangResult runZhang(const CameraViews& views, const std::vector<std::size_t>& u
   std::vector<cv::Mat> rvecs, tvecs;
   const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
   // Stage 1 without k3 (a robust start under strong distortion), stage 2 with all five coefficients.
+  // Tangential distortion first: with p1 = p2 = 0, then free; kept free only when that lowers the RMS by
+  // more than tangential_min_gain (boards that stay near the image centre barely tell p1, p2 from a shift of
+  // the principal point, and a free p1, p2 then moves it by pixels).
   ZhangResult r;
+  int tangential = 0;
+  if (opts.tangential != IntrinsicsOptions::Tangential::kFree) {
+    r.rms_tangential_zero = cv::calibrateCamera(objs, imgs, size, K, D, rvecs, tvecs, cv::noArray(), cv::noArray(),
+                                                per_view, cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST, crit);
+    tangential = cv::CALIB_ZERO_TANGENT_DIST;
+  }
+  if (opts.tangential != IntrinsicsOptions::Tangential::kZero) {
+    cv::Mat K1 = K.clone(), D1 = D.clone(), per_view1;
+    std::vector<cv::Mat> rvecs1, tvecs1;
+    const int guess = tangential ? cv::CALIB_USE_INTRINSIC_GUESS : 0;
+    const double rms1 = cv::calibrateCamera(objs, imgs, size, K1, D1, rvecs1, tvecs1, cv::noArray(), cv::noArray(),
+                                            per_view1, cv::CALIB_FIX_K3 | guess, crit);
+    if (!tangential) r.rms_tangential_zero = rms1;
+    if (!tangential || rms1 < (1.0 - opts.tangential_min_gain) * r.rms_tangential_zero) {
+      tangential = 0;
+      K = K1;
+      D = D1;
+      per_view = per_view1;
+      rvecs = rvecs1;
+      tvecs = tvecs1;
+    }
+  }
+  r.tangential_free = tangential == 0;
   r.rms_k3_zero = r.rms = cv::calibrateCamera(objs, imgs, size, K, D, rvecs, tvecs, cv::noArray(), cv::noArray(),
-                                              per_view, cv::CALIB_FIX_K3, crit);
+                                              per_view, cv::CALIB_FIX_K3 | cv::CALIB_USE_INTRINSIC_GUESS | tangential,
+                                              crit);
   if (opts.k3 != IntrinsicsOptions::K3::kZero) {
     cv::Mat K2 = K.clone(), D2 = D.clone(), per_view2;
     std::vector<cv::Mat> rvecs2, tvecs2;
     const double rms2 = cv::calibrateCamera(objs, imgs, size, K2, D2, rvecs2, tvecs2, cv::noArray(), cv::noArray(),
-                                            per_view2, cv::CALIB_USE_INTRINSIC_GUESS, crit);
+                                            per_view2, cv::CALIB_USE_INTRINSIC_GUESS | tangential, crit);
     if (opts.k3 == IntrinsicsOptions::K3::kFree || rms2 < (1.0 - opts.k3_min_gain) * r.rms) {
       r.k3_free = true;
       r.rms = rms2;
@@ -96,7 +124,97 @@ std::string reasonFor(const CameraCalibration& cal, std::size_t view) {
   return "not used";
 }
 
+/// Angle (radians) of the rotation between two poses' rotations.
+double rotationAngle(const Pose& a, const Pose& b) {
+  double tr = 0;  // trace(R_aᵀ R_b)
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) tr += a.R[3 * k + i] * b.R[3 * k + i];
+  return std::acos(std::clamp(0.5 * (tr - 1.0), -1.0, 1.0));
+}
+
+bool contains(const std::vector<std::size_t>& v, std::size_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+/// Reverses the corner order of view k (index into cal.views) of a calibration: turns its board pose.
+void toggleHalfTurn(CameraCalibration& cal, std::size_t k, const Pose& half_turn) {
+  const std::size_t view = cal.views[k];
+  const auto it = std::find(cal.half_turned.begin(), cal.half_turned.end(), view);
+  if (it == cal.half_turned.end()) {
+    cal.half_turned.push_back(view);
+    std::sort(cal.half_turned.begin(), cal.half_turned.end());
+  } else {
+    cal.half_turned.erase(it);
+  }
+  cal.board_poses[k] = cal.board_poses[k].compose(half_turn);
+}
+
 }  // namespace
+
+Corners viewCorners(const CameraViews& views, const CameraCalibration& cal, std::size_t view) {
+  Corners c = *views.corners.at(view);
+  if (contains(cal.half_turned, view)) std::reverse(c.begin(), c.end());
+  return c;
+}
+
+void alignHalfTurns(std::vector<CameraCalibration>& cals, std::size_t reference, const Board& board) {
+  if (!board.halfTurnSymmetric() || reference >= cals.size()) return;
+  const Pose H = board.halfTurn();
+  const double tol = 3.0 * M_PI / 180.0;
+  const CameraCalibration& ref = cals[reference];
+  std::vector<std::optional<Pose>> ref_to(cals.size());  // the consensus reference → camera pose
+  ref_to[reference] = Pose{};
+  for (std::size_t c = 0; c < cals.size(); ++c) {
+    if (c == reference) continue;
+    CameraCalibration& cam = cals[c];
+    // Both candidates per view both cameras used: as detected, and with the camera's order reversed.
+    std::vector<std::size_t> common;  // indices into cam.views
+    std::vector<std::array<Pose, 2>> cand;
+    for (std::size_t k = 0; k < cam.views.size(); ++k) {
+      const Pose* b_ref = ref.boardPose(cam.views[k]);
+      if (!b_ref) continue;
+      const Pose inv = b_ref->inverse();
+      common.push_back(k);
+      cand.push_back({cam.board_poses[k].compose(inv), cam.board_poses[k].compose(H).compose(inv)});
+    }
+    if (!common.empty()) {
+      std::size_t best_count = 0;
+      double best_sum = 0;
+      Pose best;
+      for (const auto& pair : cand)
+        for (const Pose& x : pair) {
+          std::size_t count = 0;
+          double sum = 0;
+          for (const auto& other : cand) {
+            const double a = std::min(rotationAngle(x, other[0]), rotationAngle(x, other[1]));
+            if (a < tol) ++count;
+            sum += a;
+          }
+          if (count > best_count || (count == best_count && sum < best_sum)) {
+            best_count = count;
+            best_sum = sum;
+            best = x;
+          }
+        }
+      for (std::size_t i = 0; i < common.size(); ++i)
+        if (rotationAngle(best, cand[i][1]) < rotationAngle(best, cand[i][0])) toggleHalfTurn(cam, common[i], H);
+      ref_to[c] = best;
+    }
+    if (!ref_to[c]) continue;
+    // Views the reference did not use: against the first camera before this one that used them.
+    for (std::size_t k = 0; k < cam.views.size(); ++k) {
+      const std::size_t v = cam.views[k];
+      if (ref.boardPose(v)) continue;
+      for (std::size_t a = 0; a < c; ++a) {
+        if (a == reference || !ref_to[a]) continue;
+        const Pose* b_a = cals[a].boardPose(v);
+        if (!b_a) continue;
+        const Pose predicted = ref_to[c]->compose(ref_to[a]->inverse()).compose(*b_a);
+        if (rotationAngle(predicted, cam.board_poses[k].compose(H)) < rotationAngle(predicted, cam.board_poses[k]))
+          toggleHalfTurn(cam, k, H);
+        break;
+      }
+    }
+  }
+}
 
 cv::Size CameraViews::imageSize() const {
   if (sizes.size() != labels.size() || corners.size() != labels.size())
@@ -182,6 +300,8 @@ CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& boa
   cal.board_poses = r.poses;
   cal.k3_free = r.k3_free;
   cal.rms_k3_zero = r.rms_k3_zero;
+  cal.tangential_free = r.tangential_free;
+  cal.rms_tangential_zero = r.rms_tangential_zero;
   return cal;
 }
 
@@ -256,8 +376,8 @@ PairCalibration calibratePair(const CameraViews& ref_views, const CameraCalibrat
   std::vector<std::vector<cv::Point3f>> objs(pair.views.size(), obj);
   std::vector<Corners> pr, pc;
   for (std::size_t v : pair.views) {
-    pr.push_back(*ref_views.corners[v]);
-    pc.push_back(*cam_views.corners[v]);
+    pr.push_back(viewCorners(ref_views, ref, v));
+    pc.push_back(viewCorners(cam_views, cam, v));
   }
   cv::Mat K1(cameraMatrix(ref.model)), D1 = distortion(ref.model), K2(cameraMatrix(cam.model)),
       D2 = distortion(cam.model);
@@ -298,6 +418,7 @@ RigCalibration calibrateRig(const std::vector<CameraViews>& cameras, std::size_t
   RigCalibration cal;
   cal.reference = reference;
   for (const auto& c : cameras) cal.cameras.push_back(calibrateIntrinsics(c, board, opts.intrinsics));
+  alignHalfTurns(cal.cameras, reference, board);
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     if (i == reference) continue;
     cal.pairs.push_back(calibratePair(cameras[reference], cal.cameras[reference], cameras[i], cal.cameras[i], board,

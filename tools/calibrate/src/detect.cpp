@@ -14,12 +14,19 @@ void Board::validate() const {
   if (c < 2 || r < 2)
     throw CalibrationError("board: expected at least 2×2 inner corners, got " + std::to_string(c) + "x" +
                            std::to_string(r));
-  if (c == r || (c + r) % 2 == 0)
+  if (c == r)
     throw CalibrationError("board " + std::to_string(c) + "x" + std::to_string(r) +
-                           ": the corner numbering is ambiguous (a half turn maps the board onto itself); use a "
-                           "board whose inner-corner counts have an odd sum, e.g. 9x6");
+                           ": the corner numbering is ambiguous (a quarter turn maps a square grid onto itself); "
+                           "use a board with different inner-corner counts, e.g. 9x6 or 8x6");
   if (!(square > 0) || !std::isfinite(square))
     throw CalibrationError("board: expected a positive square size in metres, got " + std::to_string(square));
+}
+
+Pose Board::halfTurn() const {
+  Pose p;
+  p.R = {-1, 0, 0, 0, -1, 0, 0, 0, 1};
+  p.t = {(corners.width - 1) * square, (corners.height - 1) * square, 0};
+  return p;
 }
 
 std::vector<cv::Point3f> Board::objectPoints() const {
@@ -74,12 +81,18 @@ double squareMean(const cv::Mat& grey, cv::Point2f a, cv::Point2f b, cv::Point2f
  * column) axes form a right-handed pair in the image (u right, v down), as they do for a board seen from
  * the front with z pointing away from the camera — otherwise each row is reversed; (2) the square between
  * corners 0, 1, cols, cols + 1 is darker than its neighbour between 1, 2, cols + 1, cols + 2 — otherwise the
- * order is reversed (a half turn). */
+ * order is reversed (a half turn). A half-turn-symmetric board (cols + rows even) has no such square: there
+ * (2) puts corner 0 nearer the image's top-left corner than corner N − 1, and calibrateRig resolves the
+ * rest across cameras. */
 void canonicalOrder(const cv::Mat& grey, Corners& c, cv::Size pattern) {
   const int w = pattern.width;
   const cv::Point2f ex = c[w - 1] - c[0], ey = c[c.size() - w] - c[0];
   if (ex.x * ey.y - ex.y * ey.x < 0)
     for (int j = 0; j < pattern.height; ++j) std::reverse(c.begin() + j * w, c.begin() + (j + 1) * w);
+  if ((pattern.width + pattern.height) % 2 == 0) {
+    if (c.front().x + c.front().y > c.back().x + c.back().y) std::reverse(c.begin(), c.end());
+    return;
+  }
   const double spacing = cornerSpacing(c, pattern);
   const double first = squareMean(grey, c[0], c[1], c[w], c[w + 1], spacing);
   const double next = squareMean(grey, c[1], c[2], c[w + 1], c[w + 2], spacing);
@@ -87,6 +100,38 @@ void canonicalOrder(const cv::Mat& grey, Corners& c, cv::Size pattern) {
 }
 
 }  // namespace
+
+cv::Mat tofAmplitudeImage(const cv::Mat& raw, const cv::Mat& distance, double percentile) {
+  if (raw.empty() || raw.type() != CV_16UC1) throw CalibrationError("tofAmplitudeImage: expected a 16-bit raw amplitude image");
+  if (!distance.empty() && (distance.type() != CV_32FC1 || distance.size() != raw.size()))
+    throw CalibrationError("tofAmplitudeImage: the distance image must be CV_32F of the amplitude's size");
+  cv::Mat value(raw.size(), CV_32F);
+  cv::Mat saturated(raw.size(), CV_8U, cv::Scalar(0));
+  std::vector<float> valid;
+  valid.reserve(raw.total());
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x) {
+      const std::uint16_t r = raw.at<std::uint16_t>(y, x);
+      float v = static_cast<float>((r & 0x7FFF) >> 2);
+      if (!distance.empty()) {
+        const float d = distance.at<float>(y, x);
+        v = std::isfinite(d) && d > 0 ? v * d * d : 0.f;
+      }
+      value.at<float>(y, x) = v;
+      if (r & 0x8000) saturated.at<std::uint8_t>(y, x) = 1;
+      else if (v > 0) valid.push_back(v);
+    }
+  float top = 1;
+  if (!valid.empty()) {
+    const std::size_t k = std::min(valid.size() - 1, static_cast<std::size_t>(percentile * static_cast<double>(valid.size())));
+    std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(k), valid.end());
+    top = std::max(valid[k], 1e-6f);
+  }
+  cv::Mat out;
+  value.convertTo(out, CV_8U, 255.0 / top);  // saturating
+  out.setTo(255, saturated);
+  return out;
+}
 
 std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, const DetectionOptions& opts) {
   const cv::Mat grey = toGrey8(image);

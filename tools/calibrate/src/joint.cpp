@@ -101,7 +101,7 @@ class Problem : public cv::LMSolver::Callback {
         cv::Mat pj;  // 2N × 15: rvec, tvec, (fx, fy), (cx, cy), k1 k2 p1 p2 k3
         if (J.empty()) cv::projectPoints(obj_, r3, t3, K, D, proj);
         else cv::projectPoints(obj_, r3, t3, K, D, proj, pj);
-        const Corners& seen = *views_[c].corners[v];
+        const Corners seen = viewCorners(views_[c], cams_[c], v);
         for (std::size_t i = 0; i < proj.size(); ++i) {
           e.at<double>(row + 2 * static_cast<int>(i)) = proj[i].x - seen[i].x;
           e.at<double>(row + 2 * static_cast<int>(i) + 1) = proj[i].y - seen[i].y;
@@ -196,7 +196,7 @@ void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras,
     std::vector<Corners> seen;
     for (std::size_t v : cal.cameras[c].views) {
       poses.push_back(boardToCam(c, v));
-      seen.push_back(*cameras[c].corners[v]);
+      seen.push_back(viewCorners(cameras[c], cal.cameras[c], v));
     }
     const double r = reprojectionRms(cal.cameras[c].model, board, poses, seen);
     cal.camera_joint_rms[c] = r;
@@ -215,8 +215,8 @@ void refineJointly(RigCalibration& cal, const std::vector<CameraViews>& cameras,
     double sum = 0;
     p.view_rms.clear();
     for (std::size_t v : p.views) {
-      pr.push_back(*cameras[ref].corners[v]);
-      pc.push_back(*cameras[c].corners[v]);
+      pr.push_back(viewCorners(cameras[ref], cal.cameras[ref], v));
+      pc.push_back(viewCorners(cameras[c], cal.cameras[c], v));
       const double er = reprojectionRms(cal.cameras[ref].model, board, {boardToCam(ref, v)}, {pr.back()});
       const double ec = reprojectionRms(cal.cameras[c].model, board, {boardToCam(c, v)}, {pc.back()});
       p.view_rms.push_back(std::sqrt(0.5 * (er * er + ec * ec)));

@@ -31,15 +31,24 @@ class CalibrationError : public std::runtime_error {
  * the board (into the board seen from the front). Corner k sits at (k % cols, k / cols) · square, the order
  * of cv::findChessboardCorners. The square between corners 0, 1, cols and cols + 1 is the *dark* one: the
  * detector reverses the corner order when it finds it light, so that every camera numbers the corners of the
- * same physical board alike. This needs cols + rows odd (e.g. 9×6); with cols + rows even a board looks the
- * same after a half turn and the numbering is ambiguous (rejected by validate()).
+ * same physical board alike. That works when cols + rows is odd (e.g. 9×6). With cols + rows even (e.g. 8×6
+ * inner corners, a 9×7-square board) a half turn maps the board onto itself, so a single image cannot fix the
+ * numbering: the detector then puts corner 0 nearer the image's top-left corner, and calibrateRig makes the
+ * numbering agree across cameras from the simultaneous views (alignHalfTurns). Square grids (cols = rows)
+ * are rejected: a quarter turn maps them onto themselves.
  */
 struct Board {
   cv::Size corners;    ///< inner corners, columns × rows (e.g. 9×6)
   double square = 0;   ///< side of one square, metres
 
-  /// Throws CalibrationError unless cols, rows ≥ 2, cols ≠ rows, cols + rows odd and square > 0.
+  /// Throws CalibrationError unless cols, rows ≥ 2, cols ≠ rows and square > 0.
   void validate() const;
+  /// Whether a half turn maps the board onto itself (cols + rows even): then the corner order of a view
+  /// is only defined up to a reversal, which calibrateRig resolves across cameras.
+  bool halfTurnSymmetric() const { return (corners.width + corners.height) % 2 == 0; }
+  /// The board → camera pose change that reversing a view's corner order amounts to: a half turn about the
+  /// board normal through the board centre (corner k ↔ corner N−1−k), x ↦ ((cols−1)s − x, (rows−1)s − y, 0).
+  Pose halfTurn() const;
   /// Corner positions in the board frame, metres (z = 0), in detection order.
   std::vector<cv::Point3f> objectPoints() const;
 };
@@ -65,6 +74,14 @@ struct DetectionOptions {
  * normalised (see Board).
  * \return the corners in original-image pixels, or nullopt if the board was not found. */
 std::optional<Corners> detectCorners(const cv::Mat& image, const Board& board, const DetectionOptions& opts = {});
+
+/** \brief The SR4000's raw amplitude image as an 8-bit image for corner detection.
+ *
+ * `raw`: CV_16U, value = (raw & 0x7FFF) >> 2, bit 15 = saturated (saturated pixels become white). With a
+ * `distance` image (CV_32F, metres, same size; ≤ 0 or non-finite = unknown) the amplitude is first multiplied
+ * by distance², as the SR4000's AM_CONV_GRAY does, which evens out the 1/d² fall-off. The result is scaled so
+ * that the `percentile` of the valid (non-zero) pixels maps to 255, and clipped. */
+cv::Mat tofAmplitudeImage(const cv::Mat& raw, const cv::Mat& distance = {}, double percentile = 0.99);
 
 /** \brief Everything one camera saw: per view (index = capture index, simultaneous across cameras) a label
  * for messages (the file name), the image size and the detected corners (nullopt: board not found). */
@@ -98,6 +115,12 @@ struct IntrinsicsOptions {
   /// makes the distortion map blow up in image corners the board did not reach. kFree / kZero force it.
   enum class K3 { kAuto, kFree, kZero } k3 = K3::kAuto;
   double k3_min_gain = 0.02;
+  /// Tangential distortion p1, p2 (default kFree): kAuto estimates them only when that lowers the RMS
+  /// (k3 = 0) by more than tangential_min_gain over p1 = p2 = 0. On boards that stay near the image centre
+  /// free p1, p2 trade off against the principal point; but fixing small true p1, p2 (virtual rig: 5e-4)
+  /// at 0 biases it as much, and the RMS gain does not tell the two apart (< 1 % either way).
+  enum class Tangential { kAuto, kFree, kZero } tangential = Tangential::kFree;
+  double tangential_min_gain = 0.02;
 };
 
 /** \brief Result of calibrating one camera on its own. */
@@ -111,6 +134,11 @@ struct CameraCalibration {
   std::vector<DroppedView> dropped; ///< board not found, or outlier
   bool k3_free = false;             ///< whether k3 was estimated (else fixed at 0)
   double rms_k3_zero = 0;           ///< px, the RMS with k3 = 0 (for the report)
+  bool tangential_free = true;      ///< whether p1, p2 were estimated (else fixed at 0)
+  double rms_tangential_zero = 0;   ///< px, the RMS with p1 = p2 = k3 = 0 (for the report)
+  /// Half-turn-symmetric boards only (see Board): the views whose detected corner order alignHalfTurns
+  /// reversed so that it agrees with the reference camera's (their board_poses are already turned).
+  std::vector<std::size_t> half_turned;
 
   /// Board pose of view `view`, or nullptr if the view was not used.
   const Pose* boardPose(std::size_t view) const;
@@ -120,6 +148,21 @@ struct CameraCalibration {
  * then (see IntrinsicsOptions::k3) with all five coefficients from that start.
  * Throws CalibrationError naming the files if the board was found nowhere or fewer than min_views are left. */
 CameraCalibration calibrateIntrinsics(const CameraViews& views, const Board& board, const IntrinsicsOptions& opts = {});
+
+/// The corners of `view` as the calibration uses them: reversed when the view is in `cal.half_turned`.
+Corners viewCorners(const CameraViews& views, const CameraCalibration& cal, std::size_t view);
+
+/** \brief For a half-turn-symmetric board (Board::halfTurnSymmetric; a no-op otherwise): makes every camera's
+ * corner numbering agree with the reference camera's, view by view, so that simultaneous views share one
+ * board frame.
+ *
+ * A camera's pose relative to the reference follows from each view both cameras used, once as detected and
+ * once with the camera's corners reversed (board pose ∘ Board::halfTurn()); the two differ by a half turn
+ * about the board normal. The relative rotation that the most views agree with (within 3°) is taken as the
+ * truth and each view gets the order closer to it. Views the reference did not use are aligned with the
+ * first already aligned camera that used them. Records the reversed views in `CameraCalibration::half_turned`
+ * and turns their board poses. Cameras sharing no view with the reference are left as they are. */
+void alignHalfTurns(std::vector<CameraCalibration>& cals, std::size_t reference, const Board& board);
 
 /** \brief Pose of one camera relative to the reference camera and the stereo errors of the pair. */
 struct PairCalibration {
@@ -171,12 +214,14 @@ struct RigCalibration {
   Rig rig;
 };
 
-/** \brief Calibrates every camera, then each camera relative to `reference` (then optionally jointly).
+/** \brief Calibrates every camera, then (half-turn-symmetric boards) aligns their corner numbering
+ * (alignHalfTurns), then each camera relative to `reference` (then optionally jointly).
  * Needs at least two cameras with the same number of views. */
 RigCalibration calibrateRig(const std::vector<CameraViews>& cameras, std::size_t reference, const Board& board,
                             const RigOptions& opts = {});
 
-/** \brief Joint refinement (bundle adjustment, Levenberg–Marquardt) of an existing rig calibration in place:
+/** \brief Joint refinement (bundle adjustment, Levenberg–Marquardt) of an existing rig calibration in place
+ * (`cameras`: the views calibrateRig was given; corners are taken through viewCorners):
  * intrinsics (fx fy cx cy k1 k2 p1 p2, and k3 where the camera's calibration estimated it) of every camera, poses of the non-reference cameras and one board
  * pose per view seen by any camera used. Updates `cal.cameras[i].model`, `cal.pairs` (pose, rms,
  * epipolar_error, view_rms), `cal.joint_rms`, `cal.camera_joint_rms` and `cal.rig`. */

@@ -64,7 +64,7 @@ add_test(NAME calib.cli.ambiguous_board
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
                  --board 6x6 --square 0.025 --images left=${stereo}/left*.jpg --images right=${stereo}/right*.jpg)
 
-# Virtual-rig acceptance: tricam-grab renders the calibration scene (18 poses of an 8x6-inner-corner board,
+# Virtual-rig acceptance: tricam-grab renders the calibration scene (24 poses of an 8x6-inner-corner board,
 # half-turn symmetric) into a recording in the build tree; tricam-calibrate calibrates from it; the result
 # must be within 0.5 % (focal lengths), 1 px (principal points), 2 mm and 0.2 deg (CCD poses) of the truth.
 add_executable(tricam-calib-rig-compare rig_compare.cpp)

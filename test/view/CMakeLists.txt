@@ -55,3 +55,18 @@ view_bad_input(titles_count "--titles: 2 titles for 1 files" ${F}/bands.pcd --ou
 view_bad_input(missing_rig "/nonexistent/rig.yaml" ${F}/bands.pcd --out ${O} --view left --rig /nonexistent/rig.yaml)
 set(VIEW_ENV PATH=/nonexistent)  # no Xvfb to be found: a clear message, not a VTK abort
 view_bad_input(no_xvfb "DISPLAY is not set and Xvfb is not on PATH" ${F}/bands.pcd --out ${O} --view tof)
+
+# A frame set of a recording (made here with the main job), fused and rendered: the 2-D grid needs no X; the
+# left camera's view takes the recording's rig.
+set(VIEW_REC ${CMAKE_CURRENT_BINARY_DIR}/view_recording)
+add_test(NAME view.recording.make
+         COMMAND sh -c "rm -rf '${VIEW_REC}' && $<TARGET_FILE:tricam-grab> --frames 2 --no-pcd --record '${VIEW_REC}'")
+set_tests_properties(view.recording.make PROPERTIES FIXTURES_SETUP view_recording TIMEOUT 120)
+add_test(NAME view.recording.grid
+         COMMAND sh -c "rm -f '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png' && $<TARGET_FILE:tricam-view> '${VIEW_REC}#1' --view grid --mode validity --out '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png' && test -s '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png'")
+add_test(NAME view.recording.left_view
+         COMMAND sh -c "env -u DISPLAY $<TARGET_FILE:tricam-view> '${VIEW_REC}' --view left --mode source --out '${CMAKE_CURRENT_BINARY_DIR}/rec_left.png' && test -s '${CMAKE_CURRENT_BINARY_DIR}/rec_left.png'")
+add_test(NAME view.recording.bad_frame
+         COMMAND sh -c "$<TARGET_FILE:tricam-view> '${VIEW_REC}#7' --view grid --out '${CMAKE_CURRENT_BINARY_DIR}/rec_bad.png' 2>&1; exit 0")
+set_tests_properties(view.recording.grid view.recording.left_view view.recording.bad_frame PROPERTIES FIXTURES_REQUIRED view_recording)
+set_tests_properties(view.recording.bad_frame PROPERTIES PASS_REGULAR_EXPRESSION "view_recording#7: the recording has 2 complete frame sets")

@@ -10,11 +10,12 @@ add_library(tricam_view
   src/image2d.cpp
   src/scene.cpp
   src/render.cpp
-  src/xserver.cpp)
+  src/xserver.cpp
+  src/recording_frame.cpp)
 target_include_directories(tricam_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tricam_view
   PUBLIC tricam_core tricam_tools_common opencv_core
-  PRIVATE opencv_imgproc pcl_io pcl_common X11::X11
+  PRIVATE tricam_grabber opencv_imgproc pcl_io pcl_common X11::X11
           VTK::RenderingOpenGL2 VTK::RenderingCore VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel)
 
 add_executable(tricam-view main.cpp)

@@ -11,6 +11,7 @@
 #include <tricam/view/cloud.h>
 #include <tricam/view/image2d.h>
 #include <tricam/view/options.h>
+#include <tricam/view/recording_frame.h>
 #include <tricam/view/render.h>
 #include <tricam/view/scene.h>
 #include <tricam/view/xserver.h>
@@ -24,7 +25,8 @@ const char* kUsage =
     "                   [--point-size N] [--titles A,B,...] [--background R,G,B] [--scale K]\n"
     "                   [--range MIN,MAX] [--legend on|off] [--verbose]\n"
     "  Renders the clouds side by side (one panel each, titles above, legend below) into one image.\n"
-    "  Input: any PCD with x, y, z (tricam::PointFused, PointXYZRGBA, PointXYZRGB, ...).\n"
+    "  Input: any PCD with x, y, z (tricam::PointFused, PointXYZRGBA, PointXYZRGB, ...), or a frame set of a\n"
+    "  tricam recording, DIR#N (N = 0 without #), fused with the default detector (its rig serves --view).\n"
     "  Modes:\n"
     "    (default: rgb if the first file has an rgb/rgba field, else depth)\n"
     "    rgb        the point colour; no colour (source 0, or alpha 0 without a source field) grey\n"
@@ -117,21 +119,32 @@ int main(int argc, char** argv) {
     }
     const std::string legend_opt = args.get("legend", grid ? "off" : "on");
     if (legend_opt != "on" && legend_opt != "off") throw cli::UsageError("--legend: expected on or off");
-    if (view.kind == ViewKind::kCamera && !args.has("rig"))
+    const bool from_recording = isRecordingFrame(files.front());
+    if (view.kind == ViewKind::kCamera && !args.has("rig") && !from_recording)
       throw cli::UsageError("--view " + view.camera + " needs --rig RIG.yaml (the camera's pose and intrinsics)");
     Rig rig;
-    const bool have_rig = args.has("rig");
-    if (have_rig) rig = Rig::load(args.get("rig"));
-    const int camera = view.kind == ViewKind::kCamera ? resolveCamera(rig, args.get("rig"), view.camera) : -1;
+    const bool have_rig = args.has("rig") || from_recording;  // a recording carries its rig
+    if (args.has("rig")) rig = Rig::load(args.get("rig"));
+    else if (from_recording) rig = recordingRig(files.front());
+    const int camera = view.kind == ViewKind::kCamera ? resolveCamera(rig, args.has("rig") ? args.get("rig") : files.front(), view.camera) : -1;
     std::vector<std::string> camera_names;
     for (const auto& c : rig.cameras) camera_names.push_back(c.name);
     const bool verbose = args.has("verbose");
 
     // ---- load and colour (without --mode: rgb if the first file has a colour field, else depth)
     auto t0 = Clock::now();
-    const ModeSpec mode = args.has("mode") ? mode_opt : defaultModeFor(files.front());
+    ModeSpec rgb_mode;
+    rgb_mode.mode = Mode::kRgb;
+    const ModeSpec mode = args.has("mode") ? mode_opt : (from_recording ? rgb_mode : defaultModeFor(files.front()));
     std::vector<Cloud> clouds;
-    for (const auto& f : files) clouds.push_back(loadCloudForMode(f, mode));
+    for (const auto& f : files) {
+      if (isRecordingFrame(f)) {
+        Rig rec_rig;
+        clouds.push_back(loadRecordingFrame(f, FusionOptions(), rec_rig));
+      } else {
+        clouds.push_back(loadCloudForMode(f, mode));
+      }
+    }
     const ColourContext ctx = makeContext(clouds, mode, have_rig ? static_cast<int>(rig.cameras.size()) : 0,
                                           camera_names, args.has("range") ? range : nullptr);
     if (verbose) std::cerr << "loaded " << files.size() << " cloud(s) in " << seconds(t0) << " s\n";

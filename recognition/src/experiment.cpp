@@ -87,6 +87,21 @@ bool patchExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a_
   return true;
 }
 
+/// Horizontal extent (x/z) of the main part's bounding box as seen from the ToF camera.
+void objectExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a_min, float& a_max) {
+  const sim::SceneObject& part = o.parts[0];
+  const Eigen::Vector3f s = part.shape.type == sim::ShapeType::kCylinder
+                                ? Eigen::Vector3f(2 * part.shape.size.x(), 2 * part.shape.size.x(), part.shape.size.z())
+                                : part.shape.size;
+  const Eigen::Isometry3f pose = motion * part.shape.pose;
+  a_min = 1e9f, a_max = -1e9f;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3f p = pose * Eigen::Vector3f((c & 1 ? 0.5f : -0.5f) * s.x(), (c & 2 ? 0.5f : -0.5f) * s.y(),
+                                                     (c & 4 ? 0.5f : -0.5f) * s.z());
+    a_min = std::min(a_min, p.x() / p.z()), a_max = std::max(a_max, p.x() / p.z());
+  }
+}
+
 float learnYaw(int i, int n) { return n == 1 ? 0.f : -kLearnYawDeg + 2.f * kLearnYawDeg * i / (n - 1); }
 
 /// Test yaws lie inside ±48° and at least 30 % of a learning step away from every learning yaw.
@@ -110,8 +125,9 @@ struct TestPlan {
 /** The test frame k of an object. Occluder (a bar) at depth z_o in front of the object; its right edge
  * (as the ToF camera sees it) at azimuth a_e hides from the left CCD the band [a_e, a_e + w] with
  * w = b (1/z_o − 1/z) (b the left CCD's baseline, z the patch's depth). Every 4 frames: twice the band
- * covers the label (kFull), once its left half (kPartial), once the pole stands right of the label and
- * the band falls on the object beyond it (kNone). The occluder's colour alternates every 4 frames
+ * covers the label (kFull), once its left half (kPartial), once the band falls on the object beside the
+ * label (kNone: the bar just right of the label, or the band ending just left of it, whichever side has
+ * more of the object). The occluder's colour alternates every 4 frames
  * between the pair's two label colours. */
 TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, int m, int n_learn, int salt) {
   TestPlan t;
@@ -130,7 +146,15 @@ TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, 
   switch (t.mode) {
     case BandMode::kFull: a_e = a_min - 0.5f * std::max(0.f, w - (a_max - a_min)) - 0.002f; break;
     case BandMode::kPartial: a_e = 0.5f * (a_min + a_max) - w; break;
-    default: a_e = a_max + 0.01f + width / t.z_o; break;
+    default: {  // the band beside the label, on the side where more of the object is
+      float o_min, o_max;
+      objectExtent(o, t.motion, o_min, o_max);
+      if (o_max - a_max >= a_min - o_min)
+        a_e = a_max + 0.005f + width / t.z_o;  // the bar just right of the label, the band beyond it
+      else
+        a_e = a_min - 0.005f - w;  // the band ends just left of the label
+      break;
+    }
   }
   const float span = std::max(1e-6f, a_max - a_min);
   t.planned = std::clamp((std::min(a_max, a_e + w) - std::max(a_min, a_e)) / span, 0.f, 1.f);
@@ -229,8 +253,10 @@ class Runner {
       for (int c = 0; c < 2; ++c) {  // two occluders, one per label colour; the unused one parked away
         sim::SceneObject occ = set_.occluder;
         occ.name = c == 0 ? "occluder.a" : "occluder.b";
-        occ.material.color = labelOfMember(o, c);
-        occ.material.texture = cv::Mat();
+        if (opt_.label_coloured_occluder) {
+          occ.material.color = labelOfMember(o, c);
+          occ.material.texture = cv::Mat();
+        }
         s.objects.push_back(occ);
       }
     } else {
@@ -329,22 +355,26 @@ class Runner {
     }
   }
 
-  /// Left CCD image (half size) | the three cases' fused colours (ToF size × 2; no colour = black).
+  /// The object's neighbourhood in the left CCD image | the three cases' fused colours (ToF pixels × 4;
+  /// no colour = black). Crops assume the object near x = 0, z = 1 m (the set's workspace).
   void dump(const std::string& name, int k, const sim::FrameSet& fs, const std::vector<Cloud>& clouds) const {
+    constexpr int kScale = 4, kSide = 80;
+    const cv::Mat& l = fs.images[0];
+    const cv::Rect lr = cv::Rect(l.cols / 2 - 110, l.rows / 2 - 110, 360, 360) & cv::Rect(0, 0, l.cols, l.rows);
     cv::Mat left;
-    cv::resize(fs.images[0], left, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    cv::resize(l(lr), left, cv::Size(kSide * kScale, kSide * kScale), 0, 0, cv::INTER_AREA);
     std::vector<cv::Mat> tiles{left};
     for (const Cloud& c : clouds) {
-      cv::Mat img(static_cast<int>(c.height), static_cast<int>(c.width), CV_8UC3, cv::Scalar(0, 0, 0));
-      for (int r = 0; r < img.rows; ++r)
-        for (int q = 0; q < img.cols; ++q) {
-          const auto& p = c.at(q, r);
+      cv::Mat img(kSide, kSide, CV_8UC3, cv::Scalar(0, 0, 0));
+      const int c0 = static_cast<int>(c.width) / 2 - kSide / 2, r0 = static_cast<int>(c.height) / 2 - 20;
+      for (int r = 0; r < kSide; ++r)
+        for (int q = 0; q < kSide; ++q) {
+          if (r0 + r < 0 || r0 + r >= static_cast<int>(c.height) || c0 + q < 0 || c0 + q >= static_cast<int>(c.width)) continue;
+          const auto& p = c.at(c0 + q, r0 + r);
           if (p.a == 255) img.at<cv::Vec3b>(r, q) = cv::Vec3b(p.b, p.g, p.r);
         }
-      cv::resize(img, img, cv::Size(), 2.0, 2.0, cv::INTER_NEAREST);
-      cv::Mat pad(left.rows, img.cols, CV_8UC3, cv::Scalar(255, 255, 255));
-      img.copyTo(pad(cv::Rect(0, 0, img.cols, std::min(img.rows, pad.rows))));
-      tiles.push_back(pad);
+      cv::resize(img, img, cv::Size(), kScale, kScale, cv::INTER_NEAREST);
+      tiles.push_back(img);
     }
     cv::Mat out;
     cv::hconcat(tiles, out);

@@ -16,14 +16,16 @@ namespace {
 
 const char* kUsage =
     "usage: tricam-recognition [--json] [--out DIR] [--threads T] [--learn N] [--test M] [--objects FILE]\n"
-    "                          [--descriptor vfh|cvfh|ourcvfh|esf] [--k K] [--pairs P] [--compare-descriptors]\n"
-    "                          [--save-db FILE] [--dump DIR]\n"
+    "                          [--descriptor cvfh|vfh|ourcvfh|esf] [--k K] [--pairs P] [--compare-descriptors]\n"
+    "                          [--save-db FILE] [--dump DIR] [--occluder label|grey]\n"
     "       tricam-recognition --db FILE --classify CLOUD.pcd [--json]\n"
     "  Runs the recognition experiment on the virtual rig: N learning frames per object (unoccluded, default\n"
     "  50), M occluded test frames per object (default 40), three cases on the same rendered test frames:\n"
     "  (1) occlusion not detected, (2) detected and the occluded colours removed, (3) compensated from the\n"
     "  other CCD. --pairs P uses the first P pairs of the object set only. --out DIR writes the bar chart\n"
-    "  (recognition.png) and the per-frame table (frames.csv); --dump DIR the first test frames as PNGs. With --json one JSON object goes to stdout.\n"
+    "  (recognition.png) and the per-frame table (frames.csv); --dump DIR the first test frames as PNGs.\n"
+    "  --occluder grey: a grey bar instead of one in the pair's label colours (a sensitivity check).\n"
+    "  With --json one JSON object goes to stdout.\n"
     "  --classify: segments a PointXYZRGBA cloud (PCD) and classifies it against a saved database.\n";
 
 std::string defaultObjects() {
@@ -199,11 +201,14 @@ int runExperimentCli(const tricam::cli::Args& args) {
   if (opt.threads < 1) throw cli::UsageError("--threads must be at least 1");
   if (opt.k < 1) throw cli::UsageError("--k must be at least 1");
   try {
-    opt.descriptor = parseShapeDescriptor(args.get("descriptor", "vfh"));
+    opt.descriptor = parseShapeDescriptor(args.get("descriptor", "cvfh"));
   } catch (const std::invalid_argument& e) {
     throw cli::UsageError(std::string("--descriptor: ") + e.what());
   }
   opt.compare_descriptors = args.has("compare-descriptors");
+  const std::string occ = args.get("occluder", "label");
+  if (occ != "label" && occ != "grey") throw cli::UsageError("--occluder: expected label or grey, got '" + occ + "'");
+  opt.label_coloured_occluder = occ == "label";
   if (args.has("dump")) {
     opt.dump_dir = args.get("dump");
     ::mkdir(opt.dump_dir.c_str(), 0755);
@@ -288,7 +293,7 @@ int main(int argc, char** argv) {
   try {
     const cli::Args args(argc, argv, {"json", "compare-descriptors", "help"},
                          {"out", "threads", "learn", "test", "objects", "descriptor", "k", "pairs", "save-db", "db",
-                          "classify", "dump"});
+                          "classify", "dump", "occluder"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;

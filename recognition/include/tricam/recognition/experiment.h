@@ -44,9 +44,15 @@ struct ExperimentOptions {
   int test = 40;    ///< test frames per object (occluded, yaw between the learning yaws)
   int threads = 2;  ///< worker threads, each rendering and processing whole objects
   int k = 3;        ///< k of the k-NN vote
-  ShapeDescriptor descriptor = ShapeDescriptor::kVFH;
+  /// CVFH: the best leave-one-out pair accuracy (shape only) on the learning views together with ESF, and
+  /// deterministic (PCL's ESF seeds rand() with the clock); see recognition/README.md for the comparison.
+  ShapeDescriptor descriptor = ShapeDescriptor::kCVFH;
   std::vector<int> objects;           ///< subset of the set (indices), empty = all
   bool compare_descriptors = false;   ///< also compute VFH, CVFH, OUR-CVFH and ESF on every view
+  /// true: the occluder takes one of the pair's two label colours (alternating every 4 frames), so that a
+  /// missed occlusion paints a plausible wrong label; false: the set file's occluder colour (grey) — a
+  /// sensitivity check, not the paper's set-up.
+  bool label_coloured_occluder = true;
   SegmentationParams segmentation;
   ShapeParams shape;
   std::function<void(int done, int total)> progress;  ///< called after every frame set (any thread, serialised)

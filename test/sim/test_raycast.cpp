@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -528,6 +529,27 @@ TEST(Bvh, IntersectMatchesBruteForceOnRandomScene) {
   EXPECT_GT(hits, static_cast<int>(rays.size()) / 4);
   EXPECT_GT(meshHits, 2000);
   for (int t = 0; t < 5; ++t) EXPECT_GT(perType[t], 100) << "shape type " << t;
+}
+
+TEST(Bvh, HintedIntersectGivesTheSameHitWhateverTheHint) {
+  std::mt19937 rng(99);
+  RandomScene s = makeRandomScene(rng);
+  const std::vector<Ray> rays = randomRays(rng, s.centres, 4000);
+  std::uniform_int_distribution<int> pick(-2, s.geometry.size() + 1);  // includes invalid hints
+  int hits = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    Hit a, b;
+    const int hint = pick(rng);
+    const bool ha = s.geometry.intersect(rays[i], a);
+    const bool hb = s.geometry.intersect(rays[i], b, 1e-5f, std::numeric_limits<float>::infinity(), hint);
+    ASSERT_EQ(ha, hb) << "ray " << i << " hint " << hint;
+    if (!ha) continue;
+    ++hits;
+    EXPECT_EQ(a.object, b.object) << "ray " << i << " hint " << hint;
+    EXPECT_EQ(a.primitive, b.primitive) << "ray " << i;
+    EXPECT_EQ(a.t, b.t) << "ray " << i;
+  }
+  EXPECT_GT(hits, 1000);
 }
 
 TEST(Bvh, OccludedConsistentWithIntersect) {

@@ -62,8 +62,10 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   Ray ray;
   ray.origin = cam_to_world.translation();
   Hit hit;
+  const float inf = std::numeric_limits<float>::infinity();
   for (int r = row_begin; r < row_end; ++r) {
     std::uint8_t* row = out.ptr<std::uint8_t>(r);
+    int hint = -1;  // the object the previous pixel of this row saw (reset per row: same result per thread split)
     for (int c = 0; c < w; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
       Eigen::Vector3f lin = Eigen::Vector3f::Zero();
@@ -71,7 +73,10 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         const Eigen::Vector3f& d = rays_[i * nn + s];
         if (!std::isfinite(d.x())) continue;
         ray.dir = R * d;
-        if (geometry.intersect(ray, hit)) lin += shade(hit, objects[hit.object].material, light, ray.dir);
+        if (geometry.intersect(ray, hit, 1e-5f, inf, hint)) {
+          lin += shade(hit, objects[hit.object].material, light, ray.dir);
+          hint = hit.object;
+        }
       }
       lin *= gain;
       const std::uint64_t pixel_key = rnd::at(noise_key, i);  // 3 × 12 bits: one normal draw per channel

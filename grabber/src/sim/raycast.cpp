@@ -818,13 +818,17 @@ struct SceneGeometry::Impl {
   const MeshData* buildMesh(const Shape& s, const std::string& name);
   void finalize(const Ray& ray, const HitRec& rec, Hit& hit) const;
 
-  bool nearest(const Ray& ray, float tmin, float tmax, HitRec& best) const {
+  /// `hint` ≥ 0: an object tested before the traversal (e.g. the one the neighbouring ray hit), so that a
+  /// near hit prunes the traversal from the start. The result does not depend on it: hits are ordered by
+  /// (t, object, primitive), a total order.
+  bool nearest(const Ray& ray, float tmin, float tmax, HitRec& best, int hint = -1) const {
     best = HitRec();
     best.t = belowFloat(tmax);
     if (!(tmax > tmin)) return false;
     const V3 wo = toV3(ray.origin), wd = toV3(ray.dir);
     const Obj* ob = objs.data();
     const int32_t* ids = topObjects.data();
+    if (hint >= 0 && hint < static_cast<int>(objs.size())) hitObjectNearest(ob[hint], hint, wo, wd, tmin, best);
     traverse(top, prepare(wo, wd), tmin, best.t, [&](int32_t first, int32_t count) {
       for (int k = first; k < first + count; ++k) hitObjectNearest(ob[ids[k]], ids[k], wo, wd, tmin, best);
       return false;
@@ -1096,6 +1100,13 @@ void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) 
 bool SceneGeometry::intersect(const Ray& ray, Hit& hit, float tmin, float tmax) const {
   HitRec rec;
   if (!impl_->nearest(ray, tmin, tmax, rec)) return false;
+  impl_->finalize(ray, rec, hit);
+  return true;
+}
+
+bool SceneGeometry::intersect(const Ray& ray, Hit& hit, float tmin, float tmax, int hint) const {
+  HitRec rec;
+  if (!impl_->nearest(ray, tmin, tmax, rec, hint)) return false;
   impl_->finalize(ray, rec, hit);
   return true;
 }

@@ -92,6 +92,9 @@ class SceneGeometry {
   /// Nearest hit with t in (tmin, tmax); false if none. Fills every field of `hit` when true.
   bool intersect(const Ray& ray, Hit& hit, float tmin = 1e-5f,
                  float tmax = std::numeric_limits<float>::infinity()) const;
+  /// Same result as intersect(), with `hint` (an object index, e.g. the one the previous, neighbouring ray hit)
+  /// tested first so that the traversal is pruned from the start; an invalid hint is ignored.
+  bool intersect(const Ray& ray, Hit& hit, float tmin, float tmax, int hint) const;
   /// True if anything is hit with t in (tmin, tmax) (early exit; for shadow and visibility rays).
   bool occluded(const Ray& ray, float tmin, float tmax) const;
   /// Same as intersect() but by testing every object and every triangle (the tests' brute-force oracle).

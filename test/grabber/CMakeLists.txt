@@ -34,6 +34,15 @@ if(PCL_PCD2PNG AND PCL_PASSTHROUGH)
            COMMAND sh -c "${PCL_PASSTHROUGH} '${_grab_out}/000000_fused.pcd' '${_grab_out}/right_only.pcd' -field source -min 1.5 -max 2.5 -keep 0 && head -c 400 '${_grab_out}/right_only.pcd' | grep -a '^POINTS'")
   set_tests_properties(pcltools.pcd2png_rgba pcltools.pcd2png_fused pcltools.passthrough_on_source
                        PROPERTIES FIXTURES_REQUIRED grab_pcd)
+  # pcl_viewer is interactive: under Xvfb it loads the file and lists its fields, then is stopped after 10 s.
+  find_program(PCL_VIEWER pcl_viewer)
+  find_program(XVFB_RUN xvfb-run)
+  if(PCL_VIEWER AND XVFB_RUN)
+    add_test(NAME pcltools.viewer_loads_validity_cloud
+             COMMAND sh -c "timeout 10 stdbuf -o0 -e0 ${XVFB_RUN} -a ${PCL_VIEWER} '${_grab_out}/000000_fused.pcd'; exit 0")
+    set_tests_properties(pcltools.viewer_loads_validity_cloud PROPERTIES FIXTURES_REQUIRED grab_pcd
+      PASS_REGULAR_EXPRESSION "25344 points.*Available dimensions: x y z rgba visible occluded source amplitude confidence")
+  endif()
   set_tests_properties(pcltools.pcd2png_rgba pcltools.pcd2png_fused PROPERTIES PASS_REGULAR_EXPRESSION "25344 points")
   set_tests_properties(pcltools.passthrough_on_source PROPERTIES PASS_REGULAR_EXPRESSION "POINTS [1-9][0-9]*")
 else()

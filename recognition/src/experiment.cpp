@@ -24,6 +24,8 @@ constexpr float kLearnYawDeg = 60.f;  ///< learning yaws span ±60°
 constexpr float kTestYawDeg = 48.f;   ///< test yaws span ±48° (the label faces the rig)
 constexpr float kBaselineLeft = 0.1f; ///< the left CCD's offset from the ToF camera (rig: x = −0.10 m)
 constexpr int kShapeKinds = 4;
+/// Scene object indices of a test scene: 0 the table, 1 and 2 the occluder in each label colour, then the parts.
+constexpr int kFirstTestPart = 3;
 const ShapeDescriptor kAllDescriptors[kShapeKinds] = {ShapeDescriptor::kVFH, ShapeDescriptor::kCVFH,
                                                       ShapeDescriptor::kOURCVFH, ShapeDescriptor::kESF};
 
@@ -312,7 +314,8 @@ class Runner {
       plans.push_back(t);
       keyframe(s.objects[1], k, t.colour == 0 ? t.occluder : parked);
       keyframe(s.objects[2], k, t.colour == 1 ? t.occluder : parked);
-      for (std::size_t p = 0; p < o.parts.size(); ++p) keyframe(s.objects[3 + p], k, t.motion * o.parts[p].shape.pose);
+      for (std::size_t p = 0; p < o.parts.size(); ++p)
+        keyframe(s.objects[kFirstTestPart + p], k, t.motion * o.parts[p].shape.pose);
     }
     sim::VirtualRig rig(s, 1);
     std::vector<Fuser> fusers;
@@ -344,7 +347,7 @@ class Runner {
       tf.mode = plans[k].mode;
       tf.planned_patch_hidden = plans[k].planned;
       for (std::size_t i = 0; i < truth.tof.object.size(); ++i)
-        if (truth.tof.object[i] >= 3) {
+        if (truth.tof.object[i] >= kFirstTestPart) {
           ++tf.target_points;
           tf.left_occluded_points += truth.status[0][i] == kOccluded;
         }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "coherent.h"
 #include "random.h"
 
 namespace tricam {
@@ -12,6 +13,7 @@ namespace sim {
 
 namespace {
 constexpr int kLutSize = 4096;  // linear intensity [0, 1] in 4096 steps → 8-bit gamma-encoded
+constexpr int kTile = 8;        // pixels per side of a coherent-ray tile (see coherent.h)
 }
 
 ColorSensor::ColorSensor(const CameraModel& model, const ColorParams& params) : model_(model), params_(params) {
@@ -27,6 +29,41 @@ ColorSensor::ColorSensor(const CameraModel& model, const ColorParams& params) : 
           rays_[((static_cast<std::size_t>(r) * w + c) * n + sy) * n + sx] = d;
         }
       }
+    }
+  }
+  // Tile cones: axis = the mean ray, half-angle = the widest ray from it, padded by 1e-4 rad.
+  tiles_x_ = (w + kTile - 1) / kTile;
+  tiles_y_ = (h + kTile - 1) / kTile;
+  tile_cones_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y_ * 5, 0.0);
+  for (int ty = 0; ty < tiles_y_; ++ty) {
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      double* cone = &tile_cones_[(static_cast<std::size_t>(ty) * tiles_x_ + tx) * 5];
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      const int r1 = std::min(h, (ty + 1) * kTile), c1 = std::min(w, (tx + 1) * kTile);
+      for (int r = ty * kTile; r < r1; ++r)
+        for (int c = tx * kTile; c < c1; ++c)
+          for (int s = 0; s < n * n; ++s) {
+            const Eigen::Vector3f& d = rays_[(static_cast<std::size_t>(r) * w + c) * n * n + s];
+            if (std::isfinite(d.x())) sum += d.cast<double>().normalized();
+          }
+      if (!(sum.norm() > 0)) {
+        cone[3] = 2.0;  // no rays
+        continue;
+      }
+      const Eigen::Vector3d axis = sum.normalized();
+      double cmin = 1.0;
+      for (int r = ty * kTile; r < r1; ++r)
+        for (int c = tx * kTile; c < c1; ++c)
+          for (int s = 0; s < n * n; ++s) {
+            const Eigen::Vector3f& d = rays_[(static_cast<std::size_t>(r) * w + c) * n * n + s];
+            if (std::isfinite(d.x())) cmin = std::min(cmin, axis.dot(d.cast<double>().normalized()));
+          }
+      const double theta = std::min(M_PI, std::acos(std::clamp(cmin, -1.0, 1.0)) + 1e-4);
+      cone[0] = axis.x();
+      cone[1] = axis.y();
+      cone[2] = axis.z();
+      cone[3] = std::cos(theta);
+      cone[4] = std::sin(theta);
     }
   }
   gamma_lut_.resize(kLutSize + 1);
@@ -63,17 +100,70 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   ray.origin = cam_to_world.translation();
   Hit hit;
   const float inf = std::numeric_limits<float>::infinity();
+  // Per-frame object data: bounding spheres (for the tile candidate lists) and which materials read uv.
+  const int nobj = geometry.size();
+  std::vector<ObjectSphere> spheres;
+  CoherentCaster::boundingSpheres(geometry, spheres);
+  std::vector<std::uint8_t> need_uv(nobj, 1);
+  for (int o = 0; o < nobj && o < static_cast<int>(objects.size()); ++o) {
+    const Material& m = objects[o].material;
+    need_uv[o] = (!m.patches.empty() || (m.checker_cols > 0 && m.checker_rows > 0) || !m.texture.empty()) ? 1 : 0;
+  }
+  const Eigen::Matrix3d Rd = R.cast<double>();
+  const Eigen::Vector3d od = ray.origin.cast<double>();
+  std::vector<int> cand(static_cast<std::size_t>(tiles_x_) * nobj);
+  std::vector<float> tlow(cand.size());
+  std::vector<int> ncand(tiles_x_);
+  int tile_row = -1;
   for (int r = row_begin; r < row_end; ++r) {
+    if (r / kTile != tile_row) {
+      // Candidate lists of this row of tiles: objects whose sphere meets the tile's cone, by distance bound.
+      tile_row = r / kTile;
+      for (int tx = 0; tx < tiles_x_; ++tx) {
+        const double* cone = &tile_cones_[(static_cast<std::size_t>(tile_row) * tiles_x_ + tx) * 5];
+        int* cl = &cand[static_cast<std::size_t>(tx) * nobj];
+        float* tl = &tlow[static_cast<std::size_t>(tx) * nobj];
+        int m = 0;
+        if (cone[3] <= 1.0) {
+          const Eigen::Vector3d axis = Rd * Eigen::Vector3d(cone[0], cone[1], cone[2]);
+          for (int o = 0; o < nobj; ++o) {
+            const ObjectSphere& sp = spheres[o];
+            const Eigen::Vector3d v(sp.cx - od.x(), sp.cy - od.y(), sp.cz - od.z());
+            const double L = v.norm();
+            double lo = 0;
+            if (L > sp.r) {
+              const double sa = sp.r / L, ca = std::sqrt(1 - sa * sa);
+              // β ≤ θ + α ⟺ cos β ≥ cos(θ + α) (θ + α < π: α < π/2 and the tiles are narrow).
+              if (cone[3] > 0 && axis.dot(v) < L * (cone[3] * ca - cone[4] * sa)) continue;
+              lo = (L - sp.r) * (1 - 1e-6);
+            }
+            // Insert sorted by the bound.
+            int j = m++;
+            const float lf = static_cast<float>(lo);
+            for (; j > 0 && tl[j - 1] > lf; --j) {
+              tl[j] = tl[j - 1];
+              cl[j] = cl[j - 1];
+            }
+            tl[j] = lf;
+            cl[j] = o;
+          }
+        }
+        ncand[tx] = m;
+      }
+    }
     std::uint8_t* row = out.ptr<std::uint8_t>(r);
     int hint = -1;  // the object the previous pixel of this row saw (reset per row: same result per thread split)
     for (int c = 0; c < w; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
+      const int tx = c / kTile;
+      const int* cl = &cand[static_cast<std::size_t>(tx) * nobj];
+      const float* tl = &tlow[static_cast<std::size_t>(tx) * nobj];
       Eigen::Vector3f lin = Eigen::Vector3f::Zero();
       for (int s = 0; s < nn; ++s) {
         const Eigen::Vector3f& d = rays_[i * nn + s];
         if (!std::isfinite(d.x())) continue;
         ray.dir = R * d;
-        if (geometry.intersect(ray, hit, 1e-5f, inf, hint)) {
+        if (CoherentCaster::intersect(geometry, ray, hit, 1e-5f, inf, hint, cl, tl, ncand[tx], need_uv.data())) {
           lin += shade(hit, objects[hit.object].material, light, ray.dir);
           hint = hit.object;
         }

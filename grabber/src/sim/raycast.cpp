@@ -18,6 +18,7 @@
 // * Exact ties in t are broken towards the lower (object, primitive) so that the BVH and the brute-force
 //   oracle return the same primitive even where two primitives meet.
 #include "tricam/sim/raycast.h"
+#include "coherent.h"
 
 #include <algorithm>
 #include <climits>
@@ -816,7 +817,7 @@ struct SceneGeometry::Impl {
   void refreshObject(int i);
   Aabb worldBox(int i) const;
   const MeshData* buildMesh(const Shape& s, const std::string& name);
-  void finalize(const Ray& ray, const HitRec& rec, Hit& hit) const;
+  void finalize(const Ray& ray, const HitRec& rec, Hit& hit, bool needUv = true) const;
 
   /// `hint` ≥ 0: an object tested before the traversal (e.g. the one the neighbouring ray hit), so that a
   /// near hit prunes the traversal from the start. The result does not depend on it: hits are ordered by
@@ -1036,7 +1037,7 @@ void SceneGeometry::build() {
   im.topObjects.assign(order.begin(), order.end());
 }
 
-void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) const {
+void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit, bool needUv) const {
   const Obj& ob = objs[rec.object];
   const V3 o = toLocalPoint(ob, toV3(ray.origin)), d = toLocalDir(ob, toV3(ray.dir));
   const V3 p = o + rec.t * d;  // object-frame hit point
@@ -1045,12 +1046,13 @@ void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) 
   auto unit = [](float x) { return std::min(1.f, std::max(0.f, x)); };
   switch (ob.type) {
     case ShapeType::kPlane:
-      uv = {unit(0.5f * p.x / ob.a + 0.5f), unit(0.5f * p.y / ob.b + 0.5f)};
+      if (needUv) uv = {unit(0.5f * p.x / ob.a + 0.5f), unit(0.5f * p.y / ob.b + 0.5f)};
       break;
     case ShapeType::kBox: {
       const int axis = rec.prim / 2;
       const float sign = (rec.prim % 2 == 0) ? 1.f : -1.f;
       n = {axis == 0 ? sign : 0.f, axis == 1 ? sign : 0.f, axis == 2 ? sign : 0.f};
+      if (!needUv) break;
       const float h[3] = {ob.a, ob.b, ob.c};
       const int ua = axis == 0 ? 1 : 0, va = axis == 2 ? 1 : 2;  // in-face axes in x, y, z order
       uv = {unit(0.5f * comp(p, ua) / h[ua] + 0.5f), unit(0.5f * comp(p, va) / h[va] + 0.5f)};
@@ -1059,7 +1061,8 @@ void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) 
     case ShapeType::kSphere: {
       const float len = std::sqrt(dot(p, p));
       n = (1.f / len) * p;
-      uv = {unit(std::atan2(n.y, n.x) / (2.f * kPi) + 0.5f),
+      if (needUv)
+        uv = {unit(std::atan2(n.y, n.x) / (2.f * kPi) + 0.5f),
             unit(std::asin(std::max(-1.f, std::min(1.f, n.z))) / kPi + 0.5f)};
       break;
     }
@@ -1067,10 +1070,10 @@ void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) 
       if (rec.prim == 0) {
         const float len = std::sqrt(p.x * p.x + p.y * p.y);
         n = {p.x / len, p.y / len, 0.f};
-        uv = {unit(std::atan2(p.y, p.x) / (2.f * kPi) + 0.5f), unit(0.5f * p.z / ob.c + 0.5f)};
+        if (needUv) uv = {unit(std::atan2(p.y, p.x) / (2.f * kPi) + 0.5f), unit(0.5f * p.z / ob.c + 0.5f)};
       } else {
         n = {0.f, 0.f, rec.prim == 1 ? 1.f : -1.f};
-        uv = {unit(0.5f * p.x / ob.a + 0.5f), unit(0.5f * p.y / ob.a + 0.5f)};
+        if (needUv) uv = {unit(0.5f * p.x / ob.a + 0.5f), unit(0.5f * p.y / ob.a + 0.5f)};
       }
       break;
     case ShapeType::kMesh: {
@@ -1078,7 +1081,8 @@ void SceneGeometry::Impl::finalize(const Ray& ray, const HitRec& rec, Hit& hit) 
       const Tri tri = makeTri(m, rec.prim);
       const V3 c = cross(tri.e1, tri.e2);
       n = (1.f / std::sqrt(dot(c, c))) * c;
-      if (!m.uvs.empty()) {
+      if (!needUv) {
+      } else if (!m.uvs.empty()) {
         const auto& ix = m.faces[rec.prim];
         uv = (1.f - rec.b1 - rec.b2) * m.uvs[ix[0]] + rec.b1 * m.uvs[ix[1]] + rec.b2 * m.uvs[ix[2]];
       } else {
@@ -1153,6 +1157,54 @@ bool SceneGeometry::intersectBruteForce(const Ray& ray, Hit& hit, float tmin, fl
   }
   if (best.object == INT_MAX) return false;
   im.finalize(ray, best, hit);
+  return true;
+}
+
+// ---- coherent primary rays (coherent.h) -------------------------------------------------------------------
+void CoherentCaster::boundingSpheres(const SceneGeometry& g, std::vector<ObjectSphere>& out) {
+  const SceneGeometry::Impl& im = *g.impl_;
+  const int n = g.size();
+  out.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Shape& s = im.shapes[i];
+    const Obj& ob = im.objs[i];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double r = 0;
+    switch (ob.type) {
+      case ShapeType::kPlane: r = std::hypot(double(ob.a), double(ob.b)); break;
+      case ShapeType::kBox: r = std::sqrt(double(ob.a) * ob.a + double(ob.b) * ob.b + double(ob.c) * ob.c); break;
+      case ShapeType::kSphere: r = ob.a; break;
+      case ShapeType::kCylinder: r = std::hypot(double(ob.a), double(ob.c)); break;
+      case ShapeType::kMesh: {
+        const Aabb& b = ob.mesh->bounds;
+        c = 0.5 * Eigen::Vector3d(double(b.lo.x) + b.hi.x, double(b.lo.y) + b.hi.y, double(b.lo.z) + b.hi.z);
+        r = 0.5 * Eigen::Vector3d(double(b.hi.x) - b.lo.x, double(b.hi.y) - b.lo.y, double(b.hi.z) - b.lo.z).norm();
+        break;
+      }
+    }
+    const Eigen::Vector3d w = s.pose.cast<double>() * c;
+    // Pad for the float arithmetic of the exact tests (relative to the size and the distance from the origin).
+    const double pad = 1e-4 * r + 1e-5 * w.norm() + 1e-5;
+    out[i] = {w.x(), w.y(), w.z(), r + pad};
+  }
+}
+
+bool CoherentCaster::intersect(const SceneGeometry& g, const Ray& ray, Hit& hit, float tmin, float tmax, int hint,
+                               const int* cand, const float* tlow, int n, const std::uint8_t* needUv) {
+  const SceneGeometry::Impl& im = *g.impl_;
+  HitRec best;
+  best.t = belowFloat(tmax);
+  if (!(tmax > tmin)) return false;
+  const V3 wo = toV3(ray.origin), wd = toV3(ray.dir);
+  const Obj* ob = im.objs.data();
+  if (hint >= 0 && hint < static_cast<int>(im.objs.size())) hitObjectNearest(ob[hint], hint, wo, wd, tmin, best);
+  for (int k = 0; k < n; ++k) {
+    if (tlow[k] > best.t) break;
+    const int i = cand[k];
+    if (i != hint) hitObjectNearest(ob[i], i, wo, wd, tmin, best);
+  }
+  if (best.object == INT_MAX) return false;
+  im.finalize(ray, best, hit, needUv[best.object] != 0);
   return true;
 }
 

@@ -102,6 +102,7 @@ class SceneGeometry {
                            float tmax = std::numeric_limits<float>::infinity()) const;
 
  private:
+  friend struct CoherentCaster;  // grabber/src/sim/coherent.h
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -106,6 +106,10 @@ class ColorSensor {
   ColorParams params_;
   std::vector<Eigen::Vector3f> rays_;  ///< per pixel × supersample²
   std::vector<std::uint8_t> gamma_lut_;
+  /// Per tile of kTile × kTile pixels (row-major): a cone (camera frame) holding all its rays, as
+  /// axis x, y, z, cos and sin of the half-angle (padded); half-angle < 0 (cos > 1) for a tile without rays.
+  std::vector<double> tile_cones_;
+  int tiles_x_ = 0, tiles_y_ = 0;
 };
 
 }  // namespace sim

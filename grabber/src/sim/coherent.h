@@ -15,6 +15,9 @@ namespace sim {
 /// A conservative world bounding sphere of one object.
 struct ObjectSphere {
   double cx, cy, cz, r;
+  double rt[9];         ///< world → object rotation (row-major R^T)
+  double px, py, pz;    ///< object origin in the world
+  double lo[3], hi[3];  ///< object-frame bounding box, padded
 };
 
 struct CoherentCaster {

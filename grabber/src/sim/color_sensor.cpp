@@ -137,6 +137,41 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
               if (cone[3] > 0 && axis.dot(v) < L * (cone[3] * ca - cone[4] * sa)) continue;
               lo = (L - sp.r) * (1 - 1e-6);
             }
+            // The object-frame box, slab by slab: from outside a slab a ray must cross its near face, which
+            // needs a direction towards it and at least (distance / the cone's largest cosine to it).
+            {
+              const Eigen::Vector3d q(od.x() - sp.px, od.y() - sp.py, od.z() - sp.pz);
+              bool reject = false;
+              double tb = 0;
+              for (int k = 0; k < 3 && !reject; ++k) {
+                const double* row = &sp.rt[3 * k];
+                const double ok = row[0] * q.x() + row[1] * q.y() + row[2] * q.z();
+                const double ak = row[0] * axis.x() + row[1] * axis.y() + row[2] * axis.z();
+                double dist, cphi;  // distance to the near face; cos of the axis' angle to the face's inward normal
+                if (ok > sp.hi[k]) {
+                  dist = ok - sp.hi[k];
+                  cphi = -ak;
+                } else if (ok < sp.lo[k]) {
+                  dist = sp.lo[k] - ok;
+                  cphi = ak;
+                } else {
+                  continue;
+                }
+                // Largest cosine over the cone: cos(max(0, φ − θ)).
+                double cmax = 1.0;
+                if (cphi < cone[3]) {
+                  const double sphi = std::sqrt(std::max(0.0, 1 - cphi * cphi));
+                  cmax = cphi * cone[3] + sphi * cone[4];
+                }
+                if (cone[3] > 0 && !(cmax > 1e-9)) {
+                  reject = true;
+                  break;
+                }
+                if (cmax > 1e-9) tb = std::max(tb, dist / cmax);
+              }
+              if (reject) continue;
+              lo = std::max(lo, tb * (1 - 1e-5));
+            }
             // Insert sorted by the bound.
             int j = m++;
             const float lf = static_cast<float>(lo);

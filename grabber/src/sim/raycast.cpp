@@ -1185,7 +1185,32 @@ void CoherentCaster::boundingSpheres(const SceneGeometry& g, std::vector<ObjectS
     const Eigen::Vector3d w = s.pose.cast<double>() * c;
     // Pad for the float arithmetic of the exact tests (relative to the size and the distance from the origin).
     const double pad = 1e-4 * r + 1e-5 * w.norm() + 1e-5;
-    out[i] = {w.x(), w.y(), w.z(), r + pad};
+    ObjectSphere& o = out[i];
+    o.cx = w.x();
+    o.cy = w.y();
+    o.cz = w.z();
+    o.r = r + pad;
+    const Eigen::Matrix3d rt = s.pose.linear().cast<double>().transpose();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) o.rt[3 * a + b] = rt(a, b);
+    o.px = s.pose.translation().x();
+    o.py = s.pose.translation().y();
+    o.pz = s.pose.translation().z();
+    Aabb box;
+    switch (ob.type) {
+      case ShapeType::kPlane: box = {{-ob.a, -ob.b, 0.f}, {ob.a, ob.b, 0.f}}; break;
+      case ShapeType::kBox: box = {{-ob.a, -ob.b, -ob.c}, {ob.a, ob.b, ob.c}}; break;
+      case ShapeType::kSphere: box = {{-ob.a, -ob.a, -ob.a}, {ob.a, ob.a, ob.a}}; break;
+      case ShapeType::kCylinder: box = {{-ob.a, -ob.a, -ob.c}, {ob.a, ob.a, ob.c}}; break;
+      case ShapeType::kMesh: box = ob.mesh->bounds; break;
+    }
+    const double bpad = 1e-4 * r + 1e-5 * (w.norm() + r) + 1e-5;
+    o.lo[0] = box.lo.x - bpad;
+    o.lo[1] = box.lo.y - bpad;
+    o.lo[2] = box.lo.z - bpad;
+    o.hi[0] = box.hi.x + bpad;
+    o.hi[1] = box.hi.y + bpad;
+    o.hi[2] = box.hi.z + bpad;
   }
 }
 

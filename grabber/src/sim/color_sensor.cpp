@@ -7,6 +7,7 @@
 
 #include "coherent.h"
 #include "random.h"
+#include "texture.h"
 
 namespace tricam {
 namespace sim {
@@ -109,8 +110,67 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
     const Material& m = objects[o].material;
     need_uv[o] = (!m.patches.empty() || (m.checker_cols > 0 && m.checker_rows > 0) || !m.texture.empty()) ? 1 : 0;
   }
+  // Materials by raw data for the common cases (0: plain colour, 1: plain texture; 2: the general sample()).
+  struct Fast {
+    int mode;
+    Eigen::Vector3f color;
+    Eigen::Vector2f scale;
+    tex::View view;
+  };
+  std::vector<Fast> fast(nobj);
+  for (int o = 0; o < nobj; ++o) {
+    Fast& f = fast[o];
+    f.mode = 2;
+    if (o >= static_cast<int>(objects.size())) continue;
+    const Material& m = objects[o].material;
+    if (!m.patches.empty() || (m.checker_cols > 0 && m.checker_rows > 0)) continue;
+    f.color = m.color;
+    f.scale = m.uv_scale;
+    if (m.texture.empty()) {
+      f.mode = 0;
+    } else if (m.texture.type() == CV_8UC3) {
+      f.mode = 1;
+      f.view.data = m.texture.ptr<std::uint8_t>(0);
+      f.view.step = m.texture.step[0];
+      f.view.cols = m.texture.cols;
+      f.view.rows = m.texture.rows;
+    }
+  }
   const Eigen::Matrix3d Rd = R.cast<double>();
   const Eigen::Vector3d od = ray.origin.cast<double>();
+  // Per object and frame: the parts of the tile tests that do not depend on the tile.
+  struct ObjectPre {
+    Eigen::Vector3d v;  // sphere centre − origin
+    double L, sa, ca, lo;
+    bool inside;
+    int sign[3];        // per object-frame slab: 0 origin inside it, −1 above it, +1 below it
+    double dist[3];     // distance from the origin to the slab's near face
+  };
+  std::vector<ObjectPre> pre(nobj);
+  for (int o = 0; o < nobj; ++o) {
+    const ObjectSphere& sp = spheres[o];
+    ObjectPre& pr = pre[o];
+    pr.v = Eigen::Vector3d(sp.cx - od.x(), sp.cy - od.y(), sp.cz - od.z());
+    pr.L = pr.v.norm();
+    pr.inside = !(pr.L > sp.r);
+    pr.sa = pr.inside ? 1.0 : sp.r / pr.L;
+    pr.ca = std::sqrt(std::max(0.0, 1 - pr.sa * pr.sa));
+    pr.lo = pr.inside ? 0.0 : (pr.L - sp.r) * (1 - 1e-6);
+    const Eigen::Vector3d q(od.x() - sp.px, od.y() - sp.py, od.z() - sp.pz);
+    for (int k = 0; k < 3; ++k) {
+      const double* row = &sp.rt[3 * k];
+      const double ok = row[0] * q.x() + row[1] * q.y() + row[2] * q.z();
+      pr.sign[k] = 0;
+      pr.dist[k] = 0;
+      if (ok > sp.hi[k]) {
+        pr.sign[k] = -1;
+        pr.dist[k] = ok - sp.hi[k];
+      } else if (ok < sp.lo[k]) {
+        pr.sign[k] = 1;
+        pr.dist[k] = sp.lo[k] - ok;
+      }
+    }
+  }
   std::vector<int> cand(static_cast<std::size_t>(tiles_x_) * nobj);
   std::vector<float> tlow(cand.size());
   std::vector<int> ncand(tiles_x_);
@@ -127,51 +187,39 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         if (cone[3] <= 1.0) {
           const Eigen::Vector3d axis = Rd * Eigen::Vector3d(cone[0], cone[1], cone[2]);
           for (int o = 0; o < nobj; ++o) {
-            const ObjectSphere& sp = spheres[o];
-            const Eigen::Vector3d v(sp.cx - od.x(), sp.cy - od.y(), sp.cz - od.z());
-            const double L = v.norm();
+            const ObjectPre& pr = pre[o];
             double lo = 0;
-            if (L > sp.r) {
-              const double sa = sp.r / L, ca = std::sqrt(1 - sa * sa);
+            if (!pr.inside) {
               // β ≤ θ + α ⟺ cos β ≥ cos(θ + α) (θ + α < π: α < π/2 and the tiles are narrow).
-              if (cone[3] > 0 && axis.dot(v) < L * (cone[3] * ca - cone[4] * sa)) continue;
-              lo = (L - sp.r) * (1 - 1e-6);
+              if (cone[3] > 0 && axis.dot(pr.v) < pr.L * (cone[3] * pr.ca - cone[4] * pr.sa)) continue;
+              lo = pr.lo;
             }
             // The object-frame box, slab by slab: from outside a slab a ray must cross its near face, which
             // needs a direction towards it and at least (distance / the cone's largest cosine to it).
-            {
-              const Eigen::Vector3d q(od.x() - sp.px, od.y() - sp.py, od.z() - sp.pz);
-              bool reject = false;
-              double tb = 0;
-              for (int k = 0; k < 3 && !reject; ++k) {
-                const double* row = &sp.rt[3 * k];
-                const double ok = row[0] * q.x() + row[1] * q.y() + row[2] * q.z();
-                const double ak = row[0] * axis.x() + row[1] * axis.y() + row[2] * axis.z();
-                double dist, cphi;  // distance to the near face; cos of the axis' angle to the face's inward normal
-                if (ok > sp.hi[k]) {
-                  dist = ok - sp.hi[k];
-                  cphi = -ak;
-                } else if (ok < sp.lo[k]) {
-                  dist = sp.lo[k] - ok;
-                  cphi = ak;
-                } else {
-                  continue;
-                }
-                // Largest cosine over the cone: cos(max(0, φ − θ)).
-                double cmax = 1.0;
-                if (cphi < cone[3]) {
-                  const double sphi = std::sqrt(std::max(0.0, 1 - cphi * cphi));
-                  cmax = cphi * cone[3] + sphi * cone[4];
-                }
-                if (cone[3] > 0 && !(cmax > 1e-9)) {
+            bool reject = false;
+            double tb = 0;
+            for (int k = 0; k < 3; ++k) {
+              if (pr.sign[k] == 0) continue;
+              const double* row = &spheres[o].rt[3 * k];
+              // cos of the axis' angle to the near face's inward normal
+              const double cphi = pr.sign[k] * (row[0] * axis.x() + row[1] * axis.y() + row[2] * axis.z());
+              // Largest cosine over the cone: cos(max(0, φ − θ)).
+              double cmax = 1.0;
+              if (cphi < cone[3]) {
+                const double sphi = std::sqrt(std::max(0.0, 1 - cphi * cphi));
+                cmax = cphi * cone[3] + sphi * cone[4];
+              }
+              if (!(cmax > 1e-9)) {
+                if (cone[3] > 0) {
                   reject = true;
                   break;
                 }
-                if (cmax > 1e-9) tb = std::max(tb, dist / cmax);
+                continue;
               }
-              if (reject) continue;
-              lo = std::max(lo, tb * (1 - 1e-5));
+              tb = std::max(tb, pr.dist[k] / cmax);
             }
+            if (reject) continue;
+            lo = std::max(lo, tb * (1 - 1e-5));
             // Insert sorted by the bound.
             int j = m++;
             const float lf = static_cast<float>(lo);
@@ -199,7 +247,16 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         if (!std::isfinite(d.x())) continue;
         ray.dir = R * d;
         if (CoherentCaster::intersect(geometry, ray, hit, 1e-5f, inf, hint, cl, tl, ncand[tx], need_uv.data())) {
-          lin += shade(hit, objects[hit.object].material, light, ray.dir);
+          const Fast& f = fast[hit.object];
+          if (f.mode == 2) {
+            lin += shade(hit, objects[hit.object].material, light, ray.dir);
+          } else {
+            // shade() inlined: the same arithmetic.
+            const Eigen::Vector3f albedo =
+                f.mode == 0 ? f.color : tex::sample(f.view, hit.uv.x() * f.scale.x(), hit.uv.y() * f.scale.y());
+            const float lambert = std::max(0.f, hit.normal.dot(light.direction));
+            lin += albedo * (light.ambient + light.diffuse * lambert);
+          }
           hint = hit.object;
         }
       }

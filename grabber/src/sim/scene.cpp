@@ -7,6 +7,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "texture.h"
+
 namespace tricam {
 namespace sim {
 
@@ -15,42 +17,13 @@ namespace sim {
 // ---------------------------------------------------------------------------------------------------------
 namespace {
 
-/// x − ⌊x⌋. Written out because std::floor is a library call on the x86-64 baseline (no SSE4.1 roundss),
-/// and this runs for every textured sample.
-inline float wrap01(float x) {
-  float f = static_cast<float>(static_cast<int>(x));
-  if (f > x) f -= 1.f;
-  const float w = x - f;
-  return w < 1.f ? w : 0.f;
-}
-
-/// Bilinear texture lookup (BGR 8-bit) with wrap-around; returns linear RGB in [0, 1] (sRGB-ish decode by
-/// the square, cheap and monotonic).
-/// Decode of an 8-bit texture value to linear intensity (a square: cheap and monotonic).
-inline float decode8(float s) {
-  const float lin = s * (1.f / 255.f);
-  return lin * lin;
-}
-
-/// Bilinear lookup in an 8-bit BGR texture with wrap-around; returns linear RGB in [0, 1]. (A float copy
-/// of the textures was measured: no faster — four times the bytes fall out of the cache.)
-Eigen::Vector3f sampleTexture(const cv::Mat& tex, float u, float v) {
-  const float x = wrap01(u) * tex.cols - 0.5f;  // in [−0.5, cols − 0.5)
-  const float y = wrap01(v) * tex.rows - 0.5f;  // v = 0 at the image's first row
-  const int x0 = static_cast<int>(x + 1.f) - 1, y0 = static_cast<int>(y + 1.f) - 1;  // floor, x > −1
-  const float fx = x - x0, fy = y - y0;
-  // Wrap-around neighbours without a modulo: x0 ∈ [−1, cols − 1].
-  const int xa = x0 < 0 ? tex.cols - 1 : x0, xb = x0 + 1 >= tex.cols ? 0 : x0 + 1;
-  const int ya = y0 < 0 ? tex.rows - 1 : y0, yb = y0 + 1 >= tex.rows ? 0 : y0 + 1;
-  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-  const std::uint8_t* ra = tex.ptr<std::uint8_t>(ya);
-  const std::uint8_t* rb = tex.ptr<std::uint8_t>(yb);
-  Eigen::Vector3f out;
-  for (int c = 0; c < 3; ++c) {
-    const float s = w00 * ra[3 * xa + c] + w01 * ra[3 * xb + c] + w10 * rb[3 * xa + c] + w11 * rb[3 * xb + c];
-    out[2 - c] = decode8(s);  // BGR → RGB
-  }
-  return out;
+Eigen::Vector3f sampleTexture(const cv::Mat& t, float u, float v) {
+  tex::View view;
+  view.data = t.ptr<std::uint8_t>(0);
+  view.step = t.step[0];
+  view.cols = t.cols;
+  view.rows = t.rows;
+  return tex::sample(view, u, v);
 }
 
 }  // namespace

@@ -347,27 +347,13 @@ void TricamGrabber::run() {
 
 void TricamGrabber::process(MatchedSet& set) {
   const TofImage& tof = *set.tof.tof;
-  XyzView xyz;
-  xyz.x = tof.x.data();
-  xyz.y = tof.y.data();
-  xyz.z = tof.z.data();
-  xyz.stride = 1;
-  xyz.width = tof.width;
-  xyz.height = tof.height;
+  const XyzView xyz = tof.xyzView();
   std::vector<ImageView> images(rig_.cameras.size());
   std::vector<int> sizes{tof.width, tof.height};
   for (std::size_t c = 0; c < images.size(); ++c) {
     const auto& img = set.images[c].image;
-    if (!img || img->empty()) {
-      sizes.push_back(0);
-      continue;
-    }
-    images[c].data = img->data;
-    images[c].width = img->cols;
-    images[c].height = img->rows;
-    images[c].channels = img->channels();
-    images[c].step = img->step;
-    sizes.push_back(img->cols * 100000 + img->rows * 10 + img->channels());
+    if (img) images[c] = imageView(*img);
+    sizes.push_back(images[c].data ? images[c].width * 100000 + images[c].height * 10 + images[c].channels : 0);
   }
   const std::uint64_t index = next_index_++;
   if (sizes != last_sizes_) {  // a new input configuration: check it once, not per frame

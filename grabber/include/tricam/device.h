@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <tricam/mapping.h>
 #include <tricam/rig.h>
 
 namespace tricam {
@@ -27,7 +28,30 @@ struct TofImage {
   std::vector<std::uint16_t> distance, amplitude, confidence;
   std::size_t size() const { return static_cast<std::size_t>(width) * height; }
   void resize(int w, int h);
+  /// The planar points as the fusion kernels take them (no copy).
+  XyzView xyzView() const {
+    XyzView v;
+    v.x = x.data();
+    v.y = y.data();
+    v.z = z.data();
+    v.stride = 1;
+    v.width = width;
+    v.height = height;
+    return v;
+  }
 };
+
+/// An OpenCV image as the fusion kernels take it (no copy); an empty Mat gives data == nullptr ("absent").
+inline ImageView imageView(const cv::Mat& m) {
+  ImageView v;
+  if (m.empty()) return v;
+  v.data = m.data;
+  v.width = m.cols;
+  v.height = m.rows;
+  v.channels = m.channels();
+  v.step = m.step;
+  return v;
+}
 
 /** \brief One frame of one stream. Stream 0 is the ToF camera, stream c + 1 colour camera c of the rig. */
 struct StreamFrame {

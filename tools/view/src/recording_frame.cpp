@@ -53,18 +53,10 @@ Cloud loadRecordingFrame(const std::string& arg, const FusionOptions& options, R
   Fuser fuser(rig, options);
   FusedFrame fused;
   fuser.allocate(fused);
-  XyzView xyz;
-  xyz.x = set->tof->x.data();
-  xyz.y = set->tof->y.data();
-  xyz.z = set->tof->z.data();
-  xyz.width = set->tof->width;
-  xyz.height = set->tof->height;
+  const XyzView xyz = set->tof->xyzView();
   std::vector<ImageView> images(rig.cameras.size());
-  for (std::size_t c = 0; c < images.size(); ++c) {
-    if (!set->images[c]) continue;
-    const cv::Mat& m = *set->images[c];
-    images[c] = ImageView{m.data, m.cols, m.rows, m.channels(), m.step};
-  }
+  for (std::size_t c = 0; c < images.size(); ++c)
+    if (set->images[c]) images[c] = imageView(*set->images[c]);
   try {
     fuser.checkInputs(xyz, images);
   } catch (const std::exception& e) {

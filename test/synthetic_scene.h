@@ -62,16 +62,7 @@ struct Scene {
   std::size_t size() const { return static_cast<std::size_t>(width) * height; }
   std::size_t index(int row, int col) const { return static_cast<std::size_t>(row) * width + col; }
 
-  tricam::XyzView view() const {
-    tricam::XyzView v;
-    v.x = x.data();
-    v.y = y.data();
-    v.z = z.data();
-    v.stride = 1;
-    v.width = width;
-    v.height = height;
-    return v;
-  }
+  tricam::XyzView view() const { return tricam::planarXyz(x.data(), y.data(), z.data(), width, height); }
   tricam::ImageView image(int c) const {
     tricam::ImageView im;
     im.data = images[c].data();

@@ -29,16 +29,7 @@ struct TofImage {
   std::size_t size() const { return static_cast<std::size_t>(width) * height; }
   void resize(int w, int h);
   /// The planar points as the fusion kernels take them (no copy).
-  XyzView xyzView() const {
-    XyzView v;
-    v.x = x.data();
-    v.y = y.data();
-    v.z = z.data();
-    v.stride = 1;
-    v.width = width;
-    v.height = height;
-    return v;
-  }
+  XyzView xyzView() const { return planarXyz(x.data(), y.data(), z.data(), width, height); }
 };
 
 /// An OpenCV image as the fusion kernels take it (no copy); an empty Mat gives data == nullptr ("absent").

@@ -23,6 +23,18 @@ struct XyzView {
   std::size_t size() const { return static_cast<std::size_t>(width) * height; }
 };
 
+/// A view of planar buffers (stride 1), as the SR4000 and the virtual rig deliver them.
+inline XyzView planarXyz(const float* x, const float* y, const float* z, int width, int height) {
+  XyzView v;
+  v.x = x;
+  v.y = y;
+  v.z = z;
+  v.stride = 1;
+  v.width = width;
+  v.height = height;
+  return v;
+}
+
 /** \brief An 8-bit image: 1 (grey), 3 (BGR, OpenCV's order) or 4 (BGRA) channels, rows `step` bytes apart. */
 struct ImageView {
   const std::uint8_t* data = nullptr;

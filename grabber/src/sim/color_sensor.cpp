@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "coherent.h"
 #include "random.h"
 #include "texture.h"
@@ -97,6 +101,8 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   const float sigma = static_cast<float>(params_.noise_sigma);
   const std::uint64_t noise_key = rnd::frameKey(seed, static_cast<std::uint64_t>(frame), 100 + stream);
   const float* normal_q = rnd::normalTable().q;
+  const float noise_sigma = sigma > 0 ? sigma : 0.f;
+  const std::uint8_t* const lut = gamma_lut_.data();
   Ray ray;
   ray.origin = cam_to_world.translation();
   Hit hit;
@@ -234,7 +240,7 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
         ncand[tx] = m;
       }
     }
-    std::uint8_t* row = out.ptr<std::uint8_t>(r);
+    std::uint8_t* const px = out.ptr<std::uint8_t>(r);
     int hint = -1;  // the object the previous pixel of this row saw (reset per row: same result per thread split)
     for (int c = 0; c < w; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
@@ -262,12 +268,35 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
       }
       lin *= gain;
       const std::uint64_t pixel_key = rnd::at(noise_key, i);  // 3 × 12 bits: one normal draw per channel
-      for (int ch = 0; ch < 3; ++ch) {
-        const float v = std::clamp(lin[ch], 0.f, 1.f);
-        float enc = gamma_lut_[static_cast<int>(v * kLutSize + 0.5f)];
-        if (sigma > 0) enc += sigma * normal_q[(pixel_key >> (12 * ch)) & 4095];
-        row[3 * c + (2 - ch)] = static_cast<std::uint8_t>(std::clamp(enc, 0.f, 255.f) + 0.5f);
+      // Branchless clamps (minss/maxss; equal to std::clamp for non-NaN values; noise near 0 or 255 made the
+      // branches unpredictable). With σ ≤ 0 the noise term is ±0, which leaves the encoded value unchanged.
+#if defined(__SSE2__)
+      {
+        const __m128 v = _mm_min_ps(_mm_max_ps(_mm_setr_ps(lin[0], lin[1], lin[2], 0.f), _mm_setzero_ps()),
+                                    _mm_set1_ps(1.f));
+        alignas(16) std::int32_t idx[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(idx),
+                        _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(v, _mm_set1_ps(static_cast<float>(kLutSize))),
+                                                    _mm_set1_ps(0.5f))));
+        const __m128 enc = _mm_cvtepi32_ps(_mm_setr_epi32(lut[idx[0]], lut[idx[1]], lut[idx[2]], 0));
+        const __m128 q = _mm_setr_ps(normal_q[pixel_key & 4095], normal_q[(pixel_key >> 12) & 4095],
+                                     normal_q[(pixel_key >> 24) & 4095], 0.f);
+        const __m128 e = _mm_add_ps(enc, _mm_mul_ps(_mm_set1_ps(noise_sigma), q));
+        const __m128 cl = _mm_min_ps(_mm_max_ps(e, _mm_setzero_ps()), _mm_set1_ps(255.f));
+        alignas(16) std::int32_t o8[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(o8), _mm_cvttps_epi32(_mm_add_ps(cl, _mm_set1_ps(0.5f))));
+        px[3 * c + 2] = static_cast<std::uint8_t>(o8[0]);
+        px[3 * c + 1] = static_cast<std::uint8_t>(o8[1]);
+        px[3 * c] = static_cast<std::uint8_t>(o8[2]);
       }
+#else
+      for (int ch = 0; ch < 3; ++ch) {
+        const float v = std::min(std::max(lin[ch], 0.f), 1.f);
+        float enc = static_cast<float>(lut[static_cast<int>(v * kLutSize + 0.5f)]);
+        enc += noise_sigma * normal_q[(pixel_key >> (12 * ch)) & 4095];
+        px[3 * c + (2 - ch)] = static_cast<std::uint8_t>(static_cast<int>(std::min(std::max(enc, 0.f), 255.f) + 0.5f));
+      }
+#endif
     }
   }
 }

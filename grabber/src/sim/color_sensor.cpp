@@ -180,6 +180,7 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
   std::vector<int> cand(static_cast<std::size_t>(tiles_x_) * nobj);
   std::vector<float> tlow(cand.size());
   std::vector<int> ncand(tiles_x_);
+  std::vector<Hit> row_hits(static_cast<std::size_t>(w) * nn);
   int tile_row = -1;
   for (int r = row_begin; r < row_end; ++r) {
     if (r / kTile != tile_row) {
@@ -242,28 +243,40 @@ void ColorSensor::render(const SceneGeometry& geometry, const std::vector<SceneO
     }
     std::uint8_t* const px = out.ptr<std::uint8_t>(r);
     int hint = -1;  // the object the previous pixel of this row saw (reset per row: same result per thread split)
+    // Pass 1: the row's hits (object −1: none). Pass 2 shades them: a short loop whose per-pixel latency
+    // chains (uv → texel address → bilinear → shading) overlap, instead of waiting behind each ray cast.
     for (int c = 0; c < w; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
       const int tx = c / kTile;
       const int* cl = &cand[static_cast<std::size_t>(tx) * nobj];
       const float* tl = &tlow[static_cast<std::size_t>(tx) * nobj];
-      Eigen::Vector3f lin = Eigen::Vector3f::Zero();
       for (int s = 0; s < nn; ++s) {
+        Hit& h = row_hits[static_cast<std::size_t>(c) * nn + s];
+        h.object = -1;
         const Eigen::Vector3f& d = rays_[i * nn + s];
         if (!std::isfinite(d.x())) continue;
         ray.dir = R * d;
-        if (CoherentCaster::intersect(geometry, ray, hit, 1e-5f, inf, hint, cl, tl, ncand[tx], need_uv.data())) {
-          const Fast& f = fast[hit.object];
-          if (f.mode == 2) {
-            lin += shade(hit, objects[hit.object].material, light, ray.dir);
-          } else {
-            // shade() inlined: the same arithmetic.
-            const Eigen::Vector3f albedo =
-                f.mode == 0 ? f.color : tex::sample(f.view, hit.uv.x() * f.scale.x(), hit.uv.y() * f.scale.y());
-            const float lambert = std::max(0.f, hit.normal.dot(light.direction));
-            lin += albedo * (light.ambient + light.diffuse * lambert);
-          }
-          hint = hit.object;
+        if (CoherentCaster::intersect(geometry, ray, h, 1e-5f, inf, hint, cl, tl, ncand[tx], need_uv.data()))
+          hint = h.object;
+        else
+          h.object = -1;
+      }
+    }
+    for (int c = 0; c < w; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * w + c;
+      Eigen::Vector3f lin = Eigen::Vector3f::Zero();
+      for (int s = 0; s < nn; ++s) {
+        const Hit& h = row_hits[static_cast<std::size_t>(c) * nn + s];
+        if (h.object < 0) continue;
+        const Fast& f = fast[h.object];
+        if (f.mode == 2) {
+          lin += shade(h, objects[h.object].material, light, R * rays_[i * nn + s]);
+        } else {
+          // shade() inlined: the same arithmetic.
+          const Eigen::Vector3f albedo =
+              f.mode == 0 ? f.color : tex::sample(f.view, h.uv.x() * f.scale.x(), h.uv.y() * f.scale.y());
+          const float lambert = std::max(0.f, h.normal.dot(light.direction));
+          lin += albedo * (light.ambient + light.diffuse * lambert);
         }
       }
       lin *= gain;

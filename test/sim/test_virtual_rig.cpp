@@ -2,6 +2,7 @@
 // independent depth-buffer render, CCD projection against the camera model, and the paper_fig7 acceptance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -227,6 +228,48 @@ TEST(VirtualRigCcd, ASphereAppearsWhereTheCameraModelProjectsIt) {
     proj.projectPoint(0.12f, -0.06f, 1.5f, u, v, zc);
     EXPECT_NEAR(su / sw, u, 0.3) << "camera " << c;
     EXPECT_NEAR(sv / sw, v, 0.3) << "camera " << c;
+  }
+}
+
+/// The CCD renderer's fast path (tile candidate lists, row passes, SIMD output) against the definition: each
+/// pixel is the shading of the nearest surface its ray meets (SceneGeometry::intersect), gamma-encoded.
+TEST(VirtualRigCcd, PixelsAreTheShadingOfTheNearestSurface) {
+  Scene scene = Scene::load(kData + "/scenes/table_top.yaml");
+  scene.ccd.noise_sigma = 0;
+  VirtualRig rig(scene, 2);
+  FrameSet fs;
+  rig.render(2, fs);
+  for (int c = 0; c < 2; ++c) {
+    const CameraModel& m = scene.rig.cameras[c].model;
+    const ColorSensor ccd(m, scene.ccd);
+    const Eigen::Isometry3f T = rig.cameraPose(c, 2);
+    std::size_t checked = 0, off = 0, hits = 0;
+    for (int v = 0; v < m.height; v += 7) {
+      for (int u = (v * 13) % 11; u < m.width; u += 11) {
+        Eigen::Vector3f d;
+        if (!ccd.rayThrough(static_cast<float>(u), static_cast<float>(v), d)) continue;
+        Ray ray;
+        ray.origin = T.translation();
+        ray.dir = T.linear() * d;
+        Hit hit;
+        Eigen::Vector3f lin = Eigen::Vector3f::Zero();
+        if (rig.geometry().intersect(ray, hit)) {
+          lin = ColorSensor::shade(hit, scene.objects[hit.object].material, scene.light, ray.dir) * scene.ccd.gain;
+          ++hits;
+        }
+        const cv::Vec3b px = fs.images[c].at<cv::Vec3b>(v, u);
+        for (int ch = 0; ch < 3; ++ch) {
+          const double expected = 255.0 * std::pow(std::clamp(static_cast<double>(lin[ch]), 0.0, 1.0), 1.0 / scene.ccd.gamma);
+          // The renderer encodes through a 4096-step table: near black one step spans several output levels.
+          const double tol = 2.0 + 255.0 * (std::pow(std::clamp(lin[ch] + 1.0 / 4096, 0.0, 1.0), 1.0 / scene.ccd.gamma) -
+                                            std::pow(std::clamp(static_cast<double>(lin[ch]), 0.0, 1.0), 1.0 / scene.ccd.gamma));
+          off += std::abs(px[2 - ch] - expected) > tol;
+        }
+        ++checked;
+      }
+    }
+    EXPECT_GT(hits, checked * 9 / 10) << "camera " << c;
+    EXPECT_LE(off, checked * 3 / 1000) << "camera " << c << ": " << off << " of " << 3 * checked << " channels differ";
   }
 }
 

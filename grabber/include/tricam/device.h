@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <tricam/cv_image.h>
 #include <tricam/mapping.h>
 #include <tricam/rig.h>
 
@@ -31,18 +32,6 @@ struct TofImage {
   /// The planar points as the fusion kernels take them (no copy).
   XyzView xyzView() const { return planarXyz(x.data(), y.data(), z.data(), width, height); }
 };
-
-/// An OpenCV image as the fusion kernels take it (no copy); an empty Mat gives data == nullptr ("absent").
-inline ImageView imageView(const cv::Mat& m) {
-  ImageView v;
-  if (m.empty()) return v;
-  v.data = m.data;
-  v.width = m.cols;
-  v.height = m.rows;
-  v.channels = m.channels();
-  v.step = m.step;
-  return v;
-}
 
 /** \brief One frame of one stream. Stream 0 is the ToF camera, stream c + 1 colour camera c of the rig. */
 struct StreamFrame {

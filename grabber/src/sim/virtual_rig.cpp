@@ -4,6 +4,8 @@
 #include <cmath>
 #include <thread>
 
+#include <tricam/cv_image.h>
+
 namespace tricam {
 namespace sim {
 
@@ -18,28 +20,11 @@ Eigen::Isometry3f toIsometry(const Pose& p) {
 }
 }  // namespace
 
-XyzView FrameSet::xyz() const {
-  XyzView v;
-  v.x = tof.x.data();
-  v.y = tof.y.data();
-  v.z = tof.z.data();
-  v.stride = 1;
-  v.width = tof.width;
-  v.height = tof.height;
-  return v;
-}
+XyzView FrameSet::xyz() const { return planarXyz(tof.x.data(), tof.y.data(), tof.z.data(), tof.width, tof.height); }
 
 std::vector<ImageView> FrameSet::imageViews() const {
   std::vector<ImageView> out;
-  for (const cv::Mat& m : images) {
-    ImageView v;
-    v.data = m.data;
-    v.width = m.cols;
-    v.height = m.rows;
-    v.channels = m.channels();
-    v.step = m.step;
-    out.push_back(v);
-  }
+  for (const cv::Mat& m : images) out.push_back(imageView(m));
   return out;
 }
 

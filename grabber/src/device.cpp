@@ -4,22 +4,8 @@
 #include <sys/stat.h>
 
 #include <cstdlib>
-#include <limits>
 
 namespace tricam {
-
-void TofImage::resize(int w, int h) {
-  width = w;
-  height = h;
-  const std::size_t n = size();
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  x.assign(n, nan);
-  y.assign(n, nan);
-  z.assign(n, nan);
-  distance.assign(n, 0);
-  amplitude.assign(n, 0);
-  confidence.assign(n, 0);
-}
 
 std::string findDataFile(const std::string& relative) {
   std::vector<std::string> roots;

@@ -68,16 +68,7 @@ class VirtualDevice : public Device {
         if (cb.error) cb.error(0, std::string("virtual: frame ") + std::to_string(k) + ": " + e.what());
         break;
       }
-      auto tof = std::make_shared<TofImage>();
-      tof->width = fs.tof.width;
-      tof->height = fs.tof.height;
-      tof->range_m = fs.tof.range_m;
-      tof->x = fs.tof.x;
-      tof->y = fs.tof.y;
-      tof->z = fs.tof.z;
-      tof->distance = fs.tof.distance;
-      tof->amplitude = fs.tof.amplitude;
-      tof->confidence = fs.tof.confidence;
+      auto tof = std::make_shared<TofImage>(static_cast<const TofImage&>(fs.tof));  // the channels, not the scratch
       StreamFrame f;
       f.stream = 0;
       f.sequence = static_cast<std::uint64_t>(k);

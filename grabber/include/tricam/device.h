@@ -13,25 +13,9 @@
 #include <tricam/cv_image.h>
 #include <tricam/mapping.h>
 #include <tricam/rig.h>
+#include <tricam/tof_image.h>
 
 namespace tricam {
-
-/** \brief One SR4000 frame (planar buffers, width × height, row-major).
- * - `x, y, z`: the point in the ToF optical frame (x right, y down, z forward; metres); NaN where invalid.
- *   (The SR4000's own axes are x left, y up: a hardware device converts once, x = −x_SR, y = −y_SR.)
- * - `distance`: radial distance, raw = round(d / range_m · 0xFFFF) with the two reserved LSBs clear;
- *   0 = invalid, ≥ 0xFFF8 = saturated.
- * - `amplitude`: value << 2, bit 15 = saturated. `confidence`: 0xFFFF = best. */
-struct TofImage {
-  int width = 0, height = 0;
-  double range_m = 5.0;
-  std::vector<float> x, y, z;
-  std::vector<std::uint16_t> distance, amplitude, confidence;
-  std::size_t size() const { return static_cast<std::size_t>(width) * height; }
-  void resize(int w, int h);
-  /// The planar points as the fusion kernels take them (no copy).
-  XyzView xyzView() const { return planarXyz(x.data(), y.data(), z.data(), width, height); }
-};
 
 /** \brief One frame of one stream. Stream 0 is the ToF camera, stream c + 1 colour camera c of the rig. */
 struct StreamFrame {

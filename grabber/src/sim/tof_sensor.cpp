@@ -26,24 +26,11 @@ Eigen::Vector3f unitRay(const CameraModel& m, double u, double v) {
 }  // namespace
 
 void TofFrame::resize(int w, int h) {
-  width = w;
-  height = h;
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  x.assign(n, kNaN);
-  y.assign(n, kNaN);
-  z.assign(n, kNaN);
-  distance.assign(n, 0);
-  amplitude.assign(n, 0);
-  confidence.assign(n, 0);
+  TofImage::resize(w, h);
+  const std::size_t n = size();
   work_distance.assign(n, kNaN);
   work_amplitude.assign(n, 0.f);
   work_coherence.assign(n, 0.f);
-}
-
-float TofFrame::distanceMetres(std::size_t i) const {
-  const std::uint16_t raw = distance[i];
-  if (raw == 0 || raw >= kSaturatedDistance) return 0.f;
-  return static_cast<float>(raw * range_m / 65535.0);
 }
 
 void TofTruth::resize(std::size_t n) {

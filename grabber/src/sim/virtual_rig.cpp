@@ -20,7 +20,7 @@ Eigen::Isometry3f toIsometry(const Pose& p) {
 }
 }  // namespace
 
-XyzView FrameSet::xyz() const { return planarXyz(tof.x.data(), tof.y.data(), tof.z.data(), tof.width, tof.height); }
+XyzView FrameSet::xyz() const { return tof.xyzView(); }
 
 std::vector<ImageView> FrameSet::imageViews() const {
   std::vector<ImageView> out;

@@ -8,31 +8,22 @@
 #include <opencv2/core.hpp>
 
 #include <tricam/camera.h>
+#include <tricam/tof_image.h>
 #include <tricam/sim/raycast.h>
 #include <tricam/sim/scene.h>
 
 namespace tricam {
 namespace sim {
 
-/** \brief One SR4000 frame, as the device delivers it (planar, width × height, row-major).
- * - `x, y, z`: the point in the ToF optical frame (x right, y down, z forward; metres) = decoded distance ×
- *   the pixel's unit ray; NaN where the distance is invalid (no return, below the amplitude threshold,
- *   saturated). The SR4000's own axes are x left, y up: the device backend converts, the simulator does not.
- * - `distance`: radial distance, raw = round(d / L · 0xFFFF) with the two reserved LSBs cleared; 0 = invalid
- *   (amplitude below threshold or no return), 0xFFF8 = saturated.
- * - `amplitude`: value << 2 (the two reserved LSBs zero), value ≤ 8191; bit 15 = saturated.
- * - `confidence`: 0xFFFF = best; falls with low amplitude and with mixed returns (phasor coherence). */
-struct TofFrame {
-  int width = 0, height = 0;
-  double range_m = 5.0;  ///< non-ambiguous range L
-  std::vector<float> x, y, z;
-  std::vector<std::uint16_t> distance, amplitude, confidence;
+/** \brief One rendered SR4000 frame: the device's channels (TofImage, whose documentation describes them;
+ * the simulator delivers x, y, z in the optical frame, as a hardware device does after converting) plus the
+ * renderer's scratch buffers. */
+struct TofFrame : TofImage {
   /// Scratch of the renderer between TofSensor::render and TofSensor::finish (before filtering and
   /// encoding): distance in metres (NaN = no valid return), amplitude, phasor coherence.
   std::vector<float> work_distance, work_amplitude, work_coherence;
+  /// Sizes the channels (TofImage::resize) and the scratch.
   void resize(int w, int h);
-  /// Decoded radial distance of pixel i in metres (0 when invalid).
-  float distanceMetres(std::size_t i) const;
 };
 
 /** \brief Exact ground truth for the ToF pixels: the surface point the pixel's centre ray meets (ToF frame,

@@ -12,6 +12,18 @@ namespace tricam {
 
 std::uint32_t sampleBilinear(const ImageView& img, float u, float v) { return detail::sampleBilinearFast(img, u, v); }
 
+namespace {
+/// Brown–Conrady distortion of a normalized point (r2 = xn² + yn²): the one definition the scalar and the
+/// batch projection share (same operations in the same order, so both give the same bits).
+__attribute__((always_inline)) inline void distort(float xn, float yn, float r2, float k1, float k2, float k3, float p1,
+                                                   float p2, float& xd, float& yd) {
+  const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const float xy2 = 2.0f * xn * yn;
+  xd = xn * radial + p1 * xy2 + p2 * (r2 + 2.0f * xn * xn);
+  yd = yn * radial + p1 * (r2 + 2.0f * yn * yn) + p2 * xy2;
+}
+}  // namespace
+
 Projector::Projector(const CameraModel& cam, const Pose& tof_to_cam) : model_(cam), pose_(tof_to_cam) {
   for (int i = 0; i < 9; ++i) R_[i] = static_cast<float>(tof_to_cam.R[i]);
   for (int i = 0; i < 3; ++i) t_[i] = static_cast<float>(tof_to_cam.t[i]);
@@ -44,12 +56,7 @@ std::uint8_t Projector::projectPoint(float x, float y, float z, float& u, float&
   const float r2 = xn * xn + yn * yn;
   if (r2 > r2max_) return kOutside;  // beyond the distortion model's monotonic range
   float xd = xn, yd = yn;
-  if (distorted_) {
-    const float radial = 1.0f + r2 * (k1_ + r2 * (k2_ + r2 * k3_));
-    const float xy2 = 2.0f * xn * yn;
-    xd = xn * radial + p1_ * xy2 + p2_ * (r2 + 2.0f * xn * xn);
-    yd = yn * radial + p1_ * (r2 + 2.0f * yn * yn) + p2_ * xy2;
-  }
+  if (distorted_) distort(xn, yn, r2, k1_, k2_, k3_, p1_, p2_, xd, yd);
   u = fx_ * xd + cx_;
   v = fy_ * yd + cy_;
   return (u >= 0.0f && u <= umax_ && v >= 0.0f && v <= vmax_) ? kVisible : kOutside;
@@ -103,12 +110,7 @@ __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, 
     const float r2 = xn * xn + yn * yn;
     const bool within = !(r2 > r2max);
     float xd = xn, yd = yn;
-    if (kDistorted) {
-      const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
-      const float xy2 = 2.0f * xn * yn;
-      xd = xn * radial + p1 * xy2 + p2 * (r2 + 2.0f * xn * xn);
-      yd = yn * radial + p1 * (r2 + 2.0f * yn * yn) + p2 * xy2;
-    }
+    if (kDistorted) distort(xn, yn, r2, k1, k2, k3, p1, p2, xd, yd);
     const float uu = fx * xd + cx;
     const float vv = fy * yd + cy;
     const bool projected = valid & front & within;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 #include "bilinear_impl.h"
@@ -121,78 +123,180 @@ void Fuser::computeNormals(const XyzView& xyz) {
 namespace {
 
 #if defined(__x86_64__) && defined(__GNUC__)
+#define TRICAM_TARGET_AVX512_VBMI \
+  __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq,avx512vbmi,prefer-vector-width=512")))
+
+/// Per-camera constants of sampleAllAvx512, indexed by camera number c (its points have source c + 1);
+/// the kernel picks each point's entries with lane permutes, so all cameras share one pass.
+struct alignas(64) SamplerTables {
+  std::int32_t xmax[16] = {}, ymax[16] = {};  // width − 2, height − 2
+  std::int32_t step[16] = {}, chans[16] = {};
+  std::int64_t base[8] = {};   // address of the image's first byte
+  std::int64_t down[8] = {};   // from a point's row-y0 run to its row-(y0 + 1) run: step − early
+  std::int64_t early[8] = {};  // bits the row-(y0 + 1) run starts before pixel x0 (16 for 3 channels)
+  std::uint8_t sampled[16] = {};  // by source: 1 = the kernel colours these points (index 0: uncoloured)
+  std::int64_t dummy = 0;         // address of 8 readable bytes, fetched for the lanes that sample nothing
+};
+
+/// True when sampleAllAvx512 may sample this image: 3 or 4 channels, at least 2 × 2 pixels, and byte offsets
+/// (up to the last row's start plus a row) that fit in int32.
+bool avx512Sampling(const ImageView& img) {
+  if (!img.data || (img.channels != 3 && img.channels != 4) || img.width < 2 || img.height < 2) return false;
+  return static_cast<double>(img.step) * img.height + 8.0 < 2147483647.0;
+}
+
+/// True when the CPU (and TRICAM_SIMD) allow sampleAllAvx512: AVX-512 F/VL/BW/DQ and VBMI.
+bool avx512SamplerAvailable() {
+  static const bool ok = detail::simdLevel() >= 2 && __builtin_cpu_supports("avx512vbmi");
+  return ok;
+}
+
+constexpr int kSampleBlock = 128;  ///< points per block of sampleAllAvx512 (a multiple of 16)
+
+/** \brief Step 2 of sampleAllAvx512: run0[j] = the 8 bytes at address at0[j], run1[j] = those at at1[j]
+ * shifted right by sh1[j] bits. Plain scalar loads: on Zen 4 they are much faster than 64-bit gathers.
+ * Out of line and compiled for the baseline ISA, so that it stays scalar (no gathers) wherever it is called. */
+__attribute__((noinline)) void fetchRuns(const std::int64_t* at0, const std::int64_t* at1, const std::int64_t* sh1,
+                                         std::uint64_t* run0, std::uint64_t* run1, int m) {
+  for (int j = 0; j < m; ++j) {
+    std::uint64_t a, d;
+    std::memcpy(&a, reinterpret_cast<const void*>(at0[j]), 8);
+    std::memcpy(&d, reinterpret_cast<const void*>(at1[j]), 8);
+    run0[j] = a;
+    run1[j] = d >> sh1[j];
+  }
+}
+
 // GCC 12's own AVX-512 headers trip -Wmaybe-uninitialized (their _mm512_undefined_* placeholders).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-/** \brief Pass 3 for one camera with AVX-512, 16 points at a time: rgba[i] = sampleBilinearScalar(img, u[i],
- * v[i]) for every i with src[i] == tag; other entries are not written. The same float operations as the
- * reference, in the same order, one point per lane and one channel at a time: weights from u, v; the four
- * neighbours fetched with masked 32-bit gathers (pixel (x0, y0) and (x0, y0 + 1) at their first byte; the
- * pixels to their right, for 3-channel images, one byte early and shifted right by 8, so that no gather reads
- * past the pixel it needs, not even at the image's last pixel); then w00·a + w01·b + w10·d + w11·e + 0.5
- * per channel, truncated. Needs channels 3 or 4, width and height ≥ 2, and byte offsets that fit in int32
- * (checked by the caller). */
-TRICAM_TARGET_AVX512 void sampleCameraAvx512(const ImageView& img, const float* cu, const float* cv,
-                                             const std::uint8_t* src, std::uint8_t tag, std::size_t n,
-                                             std::uint32_t* rgba) {
-  const int c = img.channels;
-  const __m512i xmax = _mm512_set1_epi32(img.width - 2), ymax = _mm512_set1_epi32(img.height - 2);
-  const __m512i step = _mm512_set1_epi32(static_cast<int>(img.step)), chans = _mm512_set1_epi32(c);
-  const int right = c == 4 ? 4 : 2;  // byte offset of the right neighbour's gather
-  const int shift_right = c == 4 ? 0 : 8;
+/** \brief Pass 3 with AVX-512 for all cameras at once: rgba[i] = sampleBilinearScalar(img[c], u_c[i], v_c[i])
+ * for every i whose source src[i] = c + 1 names a camera with t.sampled[src[i]] set; 0 for every other i (the
+ * caller then samples the points of the remaining cameras, if any).
+ *
+ * Each point is sampled once, from its own camera: lane permutes pick that camera's constants out of `t`
+ * and its u, v are loaded under the mask of its source. The same float operations as the reference, in the
+ * same order, one point per lane and one channel at a time. Blocks of kSampleBlock points, in three steps:
+ *  1. (vector, 16 points at a time) the weights as in the reference: x0 = min(⌊u⌋, w − 2), fx = u − x0,
+ *     w00 = (1 − fx)(1 − fy), …; and the addresses of the two 8-byte runs that hold the four neighbours,
+ *     pixels x0 and x0 + 1 of rows y0 and y0 + 1. Neither run reads a byte outside the image: row y0's
+ *     [y0·step + x0·c, +8) ends at most 2 bytes into row y0 + 1; for 3 channels row y0 + 1's run starts
+ *     2 bytes early, so it ends with pixel x0 + 1's last byte even at the image's last pixel (and, row
+ *     y0 + 1 being ≥ 1, never starts before the buffer); it is then shifted right by 16 bits.
+ *  2. (scalar, fetchRuns) the 2 loads of 8 bytes per point — on Zen 4 scalar loads beat vpgatherqq by far.
+ *  3. (vector) vpermt2b (VBMI), zero-masked to the low byte of each 32-bit lane, spreads channel k of
+ *     pixel x0 (byte k of a run) and of pixel x0 + 1 (byte c + k) of 16 points into 16 lanes, which are
+ *     converted to float; then w00·a + w01·b + w10·d + w11·e + 0.5 per channel, truncated, packed as
+ *     0xffRRGGBB.
+ * Needs t filled by the caller for every camera it marks sampled (see avx512Sampling). */
+TRICAM_TARGET_AVX512_VBMI void sampleAllAvx512(const SamplerTables& t, const int* cams, int ncams,
+                                               const float* const* cu, const float* const* cv,
+                                               const std::uint8_t* src, std::size_t n, std::uint32_t* rgba) {
+  const __m512i xmax_t = _mm512_load_si512(t.xmax), ymax_t = _mm512_load_si512(t.ymax);
+  const __m512i step_t = _mm512_load_si512(t.step), chans_t = _mm512_load_si512(t.chans);
+  const __m512i base_t = _mm512_load_si512(t.base), down_t = _mm512_load_si512(t.down);
+  const __m512i early_t = _mm512_load_si512(t.early), dummy = _mm512_set1_epi64(t.dummy);
+  const __m128i sampled = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t.sampled));
   const __m512 one = _mm512_set1_ps(1.0f), half = _mm512_set1_ps(0.5f);
-  const __m512i lo8 = _mm512_set1_epi32(0xff);
-  const __m128i vtag = _mm_set1_epi8(static_cast<char>(tag));
-  const auto* base = reinterpret_cast<const int*>(img.data);  // gathers scale the byte offsets by 1
-  for (std::size_t i0 = 0; i0 < n; i0 += 16) {
-    const std::size_t left = n - i0;
-    const __mmask16 in_range = left >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1);
-    const __m128i s = _mm_maskz_loadu_epi8(in_range, src + i0);
-    const __mmask16 k = _mm_mask_cmpeq_epi8_mask(in_range, s, vtag);
-    if (!k) continue;
-    const __m512 u = _mm512_maskz_loadu_ps(k, cu + i0), v = _mm512_maskz_loadu_ps(k, cv + i0);
-    const __m512i x0 = _mm512_min_epi32(_mm512_cvttps_epi32(u), xmax);
-    const __m512i y0 = _mm512_min_epi32(_mm512_cvttps_epi32(v), ymax);
-    const __m512 fx = _mm512_sub_ps(u, _mm512_cvtepi32_ps(x0)), fy = _mm512_sub_ps(v, _mm512_cvtepi32_ps(y0));
-    const __m512 gx = _mm512_sub_ps(one, fx), gy = _mm512_sub_ps(one, fy);
-    const __m512 w00 = _mm512_mul_ps(gx, gy), w01 = _mm512_mul_ps(fx, gy), w10 = _mm512_mul_ps(gx, fy),
-                 w11 = _mm512_mul_ps(fx, fy);
-    const __m512i off0 = _mm512_add_epi32(_mm512_mullo_epi32(y0, step), _mm512_mullo_epi32(x0, chans));
-    const __m512i off1 = _mm512_add_epi32(off0, step);
-    const __m512i zero = _mm512_setzero_si512();
-    const __m512i pa = _mm512_mask_i32gather_epi32(zero, k, off0, base, 1);
-    const __m512i pd = _mm512_mask_i32gather_epi32(zero, k, off1, base, 1);
-    __m512i pb = _mm512_mask_i32gather_epi32(zero, k, _mm512_add_epi32(off0, _mm512_set1_epi32(right)), base, 1);
-    __m512i pe = _mm512_mask_i32gather_epi32(zero, k, _mm512_add_epi32(off1, _mm512_set1_epi32(right)), base, 1);
-    pb = _mm512_srli_epi32(pb, shift_right);
-    pe = _mm512_srli_epi32(pe, shift_right);
-    __m512i out = _mm512_set1_epi32(static_cast<int>(0xff000000u));
-    for (int ch = 0; ch < 3; ++ch) {  // B, G, R: bytes 0, 1, 2 of each pixel
-      const __m512i sh = _mm512_set1_epi32(8 * ch);
-      // (A lambda would not inherit the target attribute, hence the macro.)
-#define TRICAM_CHANNEL(px) _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srlv_epi32(px, sh), lo8))
-      __m512 acc = _mm512_mul_ps(w00, TRICAM_CHANNEL(pa));
-      acc = _mm512_add_ps(acc, _mm512_mul_ps(w01, TRICAM_CHANNEL(pb)));
-      acc = _mm512_add_ps(acc, _mm512_mul_ps(w10, TRICAM_CHANNEL(pd)));
-      acc = _mm512_add_ps(acc, _mm512_mul_ps(w11, TRICAM_CHANNEL(pe)));
-#undef TRICAM_CHANNEL
-      acc = _mm512_add_ps(acc, half);
-      const __m512i q = _mm512_and_si512(_mm512_cvttps_epi32(acc), lo8);
-      out = _mm512_or_si512(out, _mm512_sllv_epi32(q, sh));  // B → bits 0..7, G → 8..15, R → 16..23
+  const __m512i zero = _mm512_setzero_si512(), ones = _mm512_set1_epi32(1);
+  const __m512i alpha = _mm512_set1_epi32(0xff00);  // R | 0xff00, shifted by 16: R and alpha 255
+  // Byte k of lane j's run (runs of lanes 0..7 in the first table, 8..15 in the second): j·8 + k.
+  const __m512i run = _mm512_set_epi32(120, 112, 104, 96, 88, 80, 72, 64, 56, 48, 40, 32, 24, 16, 8, 0);
+  const __mmask64 low_bytes = 0x1111111111111111ull;  // byte 0 of each 32-bit lane, the others zeroed
+
+  constexpr int kVec = kSampleBlock / 16;
+  alignas(64) float w00_b[kSampleBlock], w01_b[kSampleBlock], w10_b[kSampleBlock], w11_b[kSampleBlock];
+  alignas(64) std::int32_t chans_b[kSampleBlock];
+  alignas(64) std::int64_t at0[kSampleBlock], at1[kSampleBlock], sh1[kSampleBlock];
+  alignas(64) std::uint64_t run0[kSampleBlock], run1[kSampleBlock];
+  __mmask16 kv[kVec], rv[kVec];
+
+  for (std::size_t b0 = 0; b0 < n; b0 += kSampleBlock) {
+    const int nv = static_cast<int>((std::min<std::size_t>(kSampleBlock, n - b0) + 15) / 16);
+    // 1. Weights and run addresses.
+    bool any = false;
+    for (int g = 0; g < nv; ++g) {
+      const std::size_t i0 = b0 + 16 * static_cast<std::size_t>(g);
+      const std::size_t left = n - i0;
+      const __mmask16 in_range =
+          left >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1);
+      const __m128i s = _mm_maskz_loadu_epi8(in_range, src + i0);  // source ≤ 8, a valid pshufb index
+      const __m128i sel = _mm_shuffle_epi8(sampled, s);
+      const __mmask16 k = _mm_test_epi8_mask(sel, sel);
+      rv[g] = in_range;
+      kv[g] = k;
+      any |= k != 0;
+      __m512 u = _mm512_setzero_ps(), v = _mm512_setzero_ps();
+      for (int j = 0; j < ncams; ++j) {
+        const int c = cams[j];
+        const __mmask16 kc = _mm_mask_cmpeq_epi8_mask(k, s, _mm_set1_epi8(static_cast<char>(c + 1)));
+        u = _mm512_mask_loadu_ps(u, kc, cu[c] + i0);
+        v = _mm512_mask_loadu_ps(v, kc, cv[c] + i0);
+      }
+      // Camera per lane (source − 1; lanes not in k get table entry 15 or 7, unused).
+      const __m512i cam = _mm512_sub_epi32(_mm512_cvtepu8_epi32(s), ones);
+      const __m512i x0 = _mm512_min_epi32(_mm512_cvttps_epi32(u), _mm512_permutexvar_epi32(cam, xmax_t));
+      const __m512i y0 = _mm512_min_epi32(_mm512_cvttps_epi32(v), _mm512_permutexvar_epi32(cam, ymax_t));
+      const __m512 fx = _mm512_sub_ps(u, _mm512_cvtepi32_ps(x0)), fy = _mm512_sub_ps(v, _mm512_cvtepi32_ps(y0));
+      const __m512 gx = _mm512_sub_ps(one, fx), gy = _mm512_sub_ps(one, fy);
+      const int j0 = 16 * g;
+      _mm512_store_ps(w00_b + j0, _mm512_mul_ps(gx, gy));
+      _mm512_store_ps(w01_b + j0, _mm512_mul_ps(fx, gy));
+      _mm512_store_ps(w10_b + j0, _mm512_mul_ps(gx, fy));
+      _mm512_store_ps(w11_b + j0, _mm512_mul_ps(fx, fy));
+      const __m512i chans = _mm512_permutexvar_epi32(cam, chans_t);
+      _mm512_store_si512(chans_b + j0, chans);
+      const __m512i off = _mm512_add_epi32(_mm512_mullo_epi32(y0, _mm512_permutexvar_epi32(cam, step_t)),
+                                           _mm512_mullo_epi32(x0, chans));
+      for (int h = 0; h < 2; ++h) {  // lanes 0..7, 8..15: 64-bit addresses
+        const __m256i cam8 = h ? _mm512_extracti64x4_epi64(cam, 1) : _mm512_castsi512_si256(cam);
+        const __m256i off8 = h ? _mm512_extracti64x4_epi64(off, 1) : _mm512_castsi512_si256(off);
+        const __m512i cam64 = _mm512_cvtepu32_epi64(cam8);
+        const auto k8 = static_cast<__mmask8>(h ? k >> 8 : k);
+        const __m512i a0 = _mm512_add_epi64(_mm512_permutexvar_epi64(cam64, base_t), _mm512_cvtepi32_epi64(off8));
+        const __m512i a1 = _mm512_add_epi64(a0, _mm512_permutexvar_epi64(cam64, down_t));
+        _mm512_store_si512(at0 + j0 + 8 * h, _mm512_mask_mov_epi64(dummy, k8, a0));
+        _mm512_store_si512(at1 + j0 + 8 * h, _mm512_mask_mov_epi64(dummy, k8, a1));
+        _mm512_store_si512(sh1 + j0 + 8 * h, _mm512_maskz_permutexvar_epi64(k8, cam64, early_t));
+      }
     }
-    _mm512_mask_storeu_epi32(rgba + i0, k, out);
+    if (!any) {
+      for (int g = 0; g < nv; ++g) _mm512_mask_storeu_epi32(rgba + b0 + 16 * g, rv[g], zero);
+      continue;
+    }
+    // 2. The runs.
+    fetchRuns(at0, at1, sh1, run0, run1, 16 * nv);
+    // 3. Colours.
+    for (int g = 0; g < nv; ++g) {
+      const int j0 = 16 * g;
+      const __m512i r00 = _mm512_load_si512(run0 + j0), r01 = _mm512_load_si512(run0 + j0 + 8);
+      const __m512i r10 = _mm512_load_si512(run1 + j0), r11 = _mm512_load_si512(run1 + j0 + 8);
+      const __m512 w00 = _mm512_load_ps(w00_b + j0), w01 = _mm512_load_ps(w01_b + j0);
+      const __m512 w10 = _mm512_load_ps(w10_b + j0), w11 = _mm512_load_ps(w11_b + j0);
+      const __m512i chans = _mm512_load_si512(chans_b + j0);
+      __m512i q[3];
+      for (int ch = 0; ch < 3; ++ch) {  // B, G, R: bytes ch and c + ch of each run
+        const __m512i ia = _mm512_add_epi32(run, _mm512_set1_epi32(ch)), ib = _mm512_add_epi32(ia, chans);
+        const __m512 a = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ia, r01));
+        const __m512 b = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ib, r01));
+        const __m512 d = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, ia, r11));
+        const __m512 e = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, ib, r11));
+        __m512 acc = _mm512_mul_ps(w00, a);
+        acc = _mm512_add_ps(acc, _mm512_mul_ps(w01, b));
+        acc = _mm512_add_ps(acc, _mm512_mul_ps(w10, d));
+        acc = _mm512_add_ps(acc, _mm512_mul_ps(w11, e));
+        acc = _mm512_add_ps(acc, half);
+        q[ch] = _mm512_cvttps_epi32(acc);  // in [0, 255]: the weights sum to 1 within a few ulp
+      }
+      // B → bits 0..7, G → 8..15, R → 16..23, alpha 255 → 24..31; 0 for the points not sampled here.
+      const __m512i out = _mm512_maskz_ternarylogic_epi32(kv[g], q[0], _mm512_slli_epi32(q[1], 8),
+                                                          _mm512_slli_epi32(_mm512_or_si512(q[2], alpha), 16), 0xfe);
+      _mm512_mask_storeu_epi32(rgba + b0 + j0, rv[g], out);
+    }
   }
 }
 #pragma GCC diagnostic pop
 #endif
-
-/// True when sampleCameraAvx512 may be used for this image.
-bool avx512Sampling(const ImageView& img) {
-  if (detail::simdLevel() < 2) return false;
-  if ((img.channels != 3 && img.channels != 4) || img.width < 2 || img.height < 2) return false;
-  // Every byte offset a gather uses (up to the last row's start plus a row) must fit in int32.
-  return static_cast<double>(img.step) * img.height + 8.0 < 2147483647.0;
-}
 
 }  // namespace
 
@@ -299,20 +403,48 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
     }
   }
 
-  // Pass 3, camera by camera: sample the colour of the points it was chosen for (0 for uncoloured points).
-  // Block by block, the pixel indices and weights are computed first (vectorized), then the samples.
-  std::fill(rgba_out, rgba_out + n, std::uint32_t{0});
+  // Pass 3: sample the colour of each point from the camera chosen for it (0 for uncoloured points). With
+  // AVX-512 VBMI one pass samples the points of all 3- and 4-channel cameras (and writes 0 everywhere else);
+  // then, camera by camera, the points of the other cameras. Block by block, the pixel indices and weights
+  // are computed first (vectorized), then the samples.
+  bool done[8] = {};
+  bool one_pass = false;
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (avx512SamplerAvailable()) {
+    SamplerTables t;
+    int cams[8], ncams = 0;
+    const float* cu[8] = {};
+    const float* cv[8] = {};
+    for (std::size_t c = 0; c < nc; ++c) {
+      const ImageView& im = images[c];
+      if (!avx512Sampling(im)) continue;
+      if (ncams == 0) t.dummy = reinterpret_cast<std::intptr_t>(im.data);
+      const int early = im.channels == 3 ? 2 : 0;
+      t.xmax[c] = im.width - 2;
+      t.ymax[c] = im.height - 2;
+      t.step[c] = static_cast<std::int32_t>(im.step);
+      t.chans[c] = im.channels;
+      t.base[c] = reinterpret_cast<std::intptr_t>(im.data);
+      t.down[c] = static_cast<std::int64_t>(im.step) - early;
+      t.early[c] = 8 * early;
+      t.sampled[c + 1] = 1;
+      cu[c] = cams_[c].u().data();
+      cv[c] = cams_[c].v().data();
+      cams[ncams++] = static_cast<int>(c);
+      done[c] = true;
+    }
+    if (ncams > 0) {
+      sampleAllAvx512(t, cams, ncams, cu, cv, src_out, n, rgba_out);
+      one_pass = true;
+    }
+  }
+#endif
+  if (!one_pass) std::fill(rgba_out, rgba_out + n, std::uint32_t{0});
   for (std::size_t c = 0; c < nc; ++c) {
-    if (!images[c].data) continue;
+    if (!images[c].data || done[c]) continue;
     const float* const cu = cams_[c].u().data();
     const float* const cv = cams_[c].v().data();
     const auto tag = static_cast<std::uint8_t>(c + 1);
-#if defined(__x86_64__) && defined(__GNUC__)
-    if (avx512Sampling(images[c])) {
-      sampleCameraAvx512(images[c], cu, cv, src_out, tag, n, rgba_out);
-      continue;
-    }
-#endif
     detail::BilinearBlock block(images[c]);
     if (!block.usable()) {
       const ImageView img = images[c];

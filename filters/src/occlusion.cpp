@@ -4,6 +4,18 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <cstdlib>
+#include <cstring>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define TRICAM_OCCLUSION_X86 1
+#include <immintrin.h>
+#else
+#define TRICAM_OCCLUSION_X86 0
+#endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace tricam {
 
@@ -83,27 +95,272 @@ void paperLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_
 // `dilation + round(α·k)` points.
 //
 // Implementation notes (the results are those of the straightforward formulation, bit for bit):
-// - The line is processed in chunks of kChunk points. A branch-free pre-pass per chunk (it vectorizes)
-//   computes every point's key (NaN for invalid points), parallax offset and outlier flag; the sequential
-//   scan then only reads them.
-// - The newest segment, which nearly every visible point extends, lives in registers (cur_*); only older
-//   ones are in the array, so the scan carries no dependency through memory from one point to the next.
-// - Stretches of in-order points are handled in a tight loop: when a point leaves the scan with nothing pending
+// - The line is processed in chunks of kChunk points. A branch-free pre-pass per chunk computes every
+//   point's key (NaN for invalid points) and parallax offset, and three bit masks, one bit per point:
+//   `valid` (finite key), `outlier` (the guard's isolated near points) and `in order` (see below). It has an
+//   AVX-512 version for rows (stride ±1; a reversed row is loaded forwards and its lanes permuted) and a
+//   portable one for any stride; both compute the same float operations on the same operands (multiplies
+//   are never contracted into FMA), so their outputs are identical. The sequential scan then only reads them.
+// - The scan visits valid points only (next set bit of `valid`, by ctz). The newest segment, which nearly
+//   every visible point extends, lives in registers (cur_*); only older ones are in the array.
+// - Stretches of in-order points are skipped in one step: when a point leaves the scan with nothing pending
 //   and the newest segment's end equal to both `top` and `prev` (it extended or started the newest segment
 //   and is the furthest key so far), a following point whose key is valid, at or beyond prev + margin
 //   (so the fast path says "not hidden"), connected to prev (within tolerance and `connect`) and not an
 //   outlier would only extend the newest segment: hi = top = prev = its key, offset = max(offset, its
-//   parallax), lo unchanged (its key is above prev ≥ lo). The pre-pass flags such points ("in order", which
-//   depends only on the point and its predecessor), and the scan then takes them at a few instructions each.
+//   parallax), lo unchanged (its key is above prev ≥ lo). Whether a point is "in order" depends only on the
+//   point and its predecessor, so the pre-pass flags it; the scan finds the end of the stretch as the next
+//   clear bit of `in order` and takes the stretch's last key and the maximum of its parallax offsets (a
+//   vector maximum; the values are finite, so only the sign of a zero could depend on the order, and no
+//   comparison sees that).
 // - "hidden" is an OR over the segments, so the order in which they are tested does not matter; `top` is
 //   an upper bound of every segment's end (it never decreases, even when the oldest segment is dropped), so
 //   a key at or beyond top + margin cannot be hidden and skips the test (the common, in-order case).
 constexpr int kMaxSegments = 32;
 constexpr int kChunk = 256;
+constexpr int kWords = kChunk / 64;
 
 inline bool finiteKey(float a) { return std::fabs(a) <= std::numeric_limits<float>::max(); }
 
+/// What the pre-pass hands the scan for one chunk of a line (element j of the chunk is line point i0 + j).
+struct Chunk {
+  alignas(64) float keys[kChunk];  ///< NaN where the key is not finite
+  alignas(64) float pars[kChunk];  ///< parallax offset key − footprint · position (meaningful where valid)
+  std::uint64_t valid[kWords];     ///< bit j: keys[j] is finite
+  std::uint64_t outlier[kWords];   ///< bit j: isolated near outlier (only with the guard on)
+  std::uint64_t in_order[kWords];  ///< bit j: valid, connected to and at least margin beyond its predecessor
+};
+
+/// The first set bit at index ≥ from, or kChunk if none.
+inline int nextSet(const std::uint64_t* bits, int from) {
+  if (from >= kChunk) return kChunk;
+  int w = from >> 6;
+  std::uint64_t b = bits[w] & (~std::uint64_t{0} << (from & 63));
+  while (b == 0) {
+    if (++w == kWords) return kChunk;
+    b = bits[w];
+  }
+  return (w << 6) + __builtin_ctzll(b);
+}
+
+/// The first clear bit at index ≥ from, or kChunk if none.
+inline int nextClear(const std::uint64_t* bits, int from) {
+  if (from >= kChunk) return kChunk;
+  int w = from >> 6;
+  std::uint64_t b = ~bits[w] & (~std::uint64_t{0} << (from & 63));
+  while (b == 0) {
+    if (++w == kWords) return kChunk;
+    b = ~bits[w];
+  }
+  return (w << 6) + __builtin_ctzll(b);
+}
+
+inline bool testBit(const std::uint64_t* bits, int j) { return (bits[j >> 6] >> (j & 63)) & 1; }
+
+/// max(pars[a], …, pars[b − 1]) for a < b (finite values; max is exact, so overlapping loads are fine).
+inline float rangeMax(const float* pars, int a, int b) {
+#if defined(__SSE2__)
+  if (b - a >= 8) {
+    // [a, a + 4) and [b − 8, b), then 8 at a time in between.
+    __m128 m0 = _mm_loadu_ps(pars + a), m1 = _mm_max_ps(_mm_loadu_ps(pars + b - 8), _mm_loadu_ps(pars + b - 4));
+    for (a += 4; a + 8 < b; a += 8) {
+      m0 = _mm_max_ps(m0, _mm_loadu_ps(pars + a));
+      m1 = _mm_max_ps(m1, _mm_loadu_ps(pars + a + 4));
+    }
+    m0 = _mm_max_ps(m0, m1);
+    m0 = _mm_max_ps(m0, _mm_movehl_ps(m0, m0));
+    m0 = _mm_max_ss(m0, _mm_shuffle_ps(m0, m0, 1));
+    return _mm_cvtss_f32(m0);
+  }
+#endif
+  float r = pars[a];
+  for (++a; a < b; ++a) r = std::max(r, pars[a]);
+  return r;
+}
+
+/// Constants of the pre-pass, derived once per line from the parameters.
+struct PrepParams {
+  float sign, footprint, m, tolerance, join, keep;
+  bool guard;
+};
+
+/// Flags (0 or 1) f[0 … 63] as the bits of a word.
+inline std::uint64_t packFlags(const std::uint8_t* f) {
+#if defined(__SSE2__)
+  std::uint64_t bits = 0;
+  for (int t = 0; t < 4; ++t) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f + 16 * t));
+    bits |= static_cast<std::uint64_t>(_mm_movemask_epi8(_mm_slli_epi16(v, 7))) << (16 * t);
+  }
+  return bits;
+#else
+  std::uint64_t bits = 0;
+  for (int t = 0; t < 64; ++t) bits |= std::uint64_t{f[t]} << t;
+  return bits;
+#endif
+}
+
+/// Portable pre-pass of the chunk starting at line point i0 (cn points of a line of n); `kp` points at line
+/// point i0 of `key`, `dp` at that of `depth`. `last_key` is the key of point i0 − 1 (NaN for the first chunk).
 template <bool kQuantize, int kStride>
+void prepPortable(const float* kp, const float* dp, std::ptrdiff_t stride_arg, int i0, int cn, int n,
+                  const PrepParams& q, float last_key, Chunk& c) {
+  const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
+  constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+  const int cn64 = (cn + 63) & ~63;  // flags are packed 64 at a time; those beyond cn are 0
+  alignas(64) std::uint8_t valid[kChunk];
+  alignas(64) std::uint8_t outlier[kChunk];
+  alignas(64) std::uint8_t in_order[kChunk];
+  for (int j = 0; j < cn; ++j) {
+    const float kv = kp[j * stride];
+    const float raw = q.sign * kv;
+    // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
+    const float k = kQuantize ? q.sign * std::floor(kv + 0.5f) : raw;
+    c.keys[j] = finiteKey(raw) ? k : nan;
+    c.pars[j] = raw - q.footprint * static_cast<float>(i0 + j);
+  }
+  for (int j = 0; j < cn64; ++j) outlier[j] = 0;
+  if (q.guard) {
+    // A point nearer than both line neighbours by more than the guard fraction is an isolated outlier; NaN
+    // neighbours make both comparisons false. The line's first and last points have one neighbour only.
+    const int j0 = i0 == 0 ? 1 : 0;
+    const int j1 = i0 + cn == n ? cn - 1 : cn;
+    for (int j = j0; j < j1; ++j) {
+      const float d = dp[j * stride];
+      outlier[j] = (d < dp[(j - 1) * stride] * q.keep) & (d < dp[(j + 1) * stride] * q.keep);
+    }
+  }
+  auto inOrder = [&](float k, float kprev) {
+    return finiteKey(k) & finiteKey(kprev) & !(k < kprev + q.m) & (k >= kprev - q.tolerance) &
+           (k - kprev <= q.join);
+  };
+  in_order[0] = inOrder(c.keys[0], last_key) & !outlier[0];
+  for (int j = 1; j < cn; ++j) in_order[j] = inOrder(c.keys[j], c.keys[j - 1]) & !outlier[j];
+  for (int j = 0; j < cn; ++j) valid[j] = finiteKey(c.keys[j]);  // (a valid key is finite when quantized too)
+  for (int j = cn; j < cn64; ++j) valid[j] = in_order[j] = 0;
+  for (int w = 0; w < kWords; ++w) {
+    const bool used = 64 * w < cn;
+    c.valid[w] = used ? packFlags(valid + 64 * w) : 0;
+    c.outlier[w] = used && q.guard ? packFlags(outlier + 64 * w) : 0;
+    c.in_order[w] = used ? packFlags(in_order + 64 * w) : 0;
+  }
+}
+
+#if TRICAM_OCCLUSION_X86
+// GCC 12's own AVX-512 headers trip -W(maybe-)uninitialized (their _mm512_undefined_* placeholders).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#define TRICAM_OCCLUSION_AVX512 \
+  __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq,prefer-vector-width=512")))
+
+/// The first `count` lanes (clamped to 0 … 16).
+inline __mmask16 firstLanes(int count) {
+  return static_cast<__mmask16>((1u << std::min(std::max(count, 0), 16)) - 1u);
+}
+
+/// Points e … e + 15 of a row (`line` points at its point 0, `dir` = ±1 its step in memory), of which the
+/// first `count` exist (e ≥ 0); the other lanes are 0 and are not read.
+TRICAM_OCCLUSION_AVX512 inline __m512 loadPoints(const float* line, int dir, int e, int count) {
+  if (dir > 0) return _mm512_maskz_loadu_ps(firstLanes(count), line + e);
+  // Reversed: memory lane L holds point e + 15 − L; load forwards, then reverse the lanes.
+  const __mmask16 mem_lanes = static_cast<__mmask16>(firstLanes(count) << (16 - std::min(std::max(count, 0), 16)));
+  const __m512 v = _mm512_maskz_loadu_ps(mem_lanes, line - (e + 15));
+  return _mm512_permutexvar_ps(_mm512_setr_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0), v);
+}
+
+/// finiteKey per lane.
+TRICAM_OCCLUSION_AVX512 inline __mmask16 finiteLanes(__m512 x) {
+  return _mm512_cmp_ps_mask(_mm512_abs_ps(x), _mm512_set1_ps(std::numeric_limits<float>::max()), _CMP_LE_OQ);
+}
+
+/// Sixteen consecutive lanes of the blocks `lo`, `hi` laid end to end, starting at lane kShift of `lo`.
+template <int kShift>
+TRICAM_OCCLUSION_AVX512 inline __m512 shifted(__m512 lo, __m512 hi) {
+  return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(hi), _mm512_castps_si512(lo), kShift));
+}
+
+/// prepPortable for a row (stride ±1), 16 points at a time: the same float operations on the same operands
+/// (products with _mm512_mul_round_ps, which the compiler never fuses into an FMA). `line_key` and
+/// `line_depth` point at the row's point 0. A point's line neighbours come from the neighbouring blocks.
+template <bool kQuantize, bool kGuard>
+TRICAM_OCCLUSION_AVX512 __attribute__((noinline)) void prepAvx512(const float* line_key, const float* line_depth,
+                                                                  int dir, int i0, int cn, int n,
+                                                                  const PrepParams& q, float last_key, Chunk& c) {
+  constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
+  const __m512 sign = _mm512_set1_ps(q.sign), fp = _mm512_set1_ps(q.footprint), m = _mm512_set1_ps(q.m);
+  const __m512 tol = _mm512_set1_ps(q.tolerance), join = _mm512_set1_ps(q.join), keep = _mm512_set1_ps(q.keep);
+  const __m512 nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  __m512 pos = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)),
+                             _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  __m512 prev_k = _mm512_set1_ps(last_key);  // lane 15: the key of the point before the block
+  unsigned prev_valid = finiteKey(last_key);   // … and whether it is valid
+  // Depth · keep of the previous and the current block (lane 15 of the previous one: the point before).
+  __m512 prev_dk = _mm512_setzero_ps(), cur_d = _mm512_setzero_ps(), cur_dk = _mm512_setzero_ps();
+  if (kGuard) {
+    if (i0 > 0) prev_dk = _mm512_mul_round_ps(_mm512_set1_ps(line_depth[(i0 - 1) * dir]), keep, kRound);
+    cur_d = loadPoints(line_depth, dir, i0, n - i0);
+    cur_dk = _mm512_mul_round_ps(cur_d, keep, kRound);
+  }
+  const int nblocks = (cn + 15) / 16;
+  for (int w = 0; w < kWords; ++w) {
+    std::uint64_t valid_w = 0, outlier_w = 0, in_order_w = 0;
+    for (int b = 4 * w; b < std::min(4 * w + 4, nblocks); ++b) {
+      const int e = i0 + b * 16;  // line point of lane 0
+      const __mmask16 in_chunk = firstLanes(cn - b * 16);
+      const __m512 kv = loadPoints(line_key, dir, e, cn - b * 16);
+      const __m512 raw = _mm512_mul_round_ps(sign, kv, kRound);
+      const __mmask16 valid = finiteLanes(raw) & in_chunk;
+      __m512 k = raw;
+      if (kQuantize) {
+        const __m512 px = _mm512_roundscale_ps(_mm512_add_ps(kv, _mm512_set1_ps(0.5f)),
+                                               _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        k = _mm512_mul_round_ps(sign, px, kRound);
+      }
+      k = _mm512_mask_blend_ps(valid, nan, k);
+      _mm512_store_ps(c.keys + b * 16, k);
+      _mm512_store_ps(c.pars + b * 16, _mm512_sub_ps(raw, _mm512_mul_round_ps(fp, pos, kRound)));
+      pos = _mm512_add_ps(pos, _mm512_set1_ps(16.0f));
+      __mmask16 outlier = 0;
+      if (kGuard) {
+        const __m512 next_d = loadPoints(line_depth, dir, e + 16, n - e - 16);
+        const __m512 next_dk = _mm512_mul_round_ps(next_d, keep, kRound);
+        // Not the row's first and last points (one neighbour only).
+        const __mmask16 inner = static_cast<__mmask16>(firstLanes(n - 1 - e) & (e == 0 ? 0xfffeu : 0xffffu));
+        outlier = _mm512_cmp_ps_mask(cur_d, shifted<15>(prev_dk, cur_dk), _CMP_LT_OQ) &
+                  _mm512_cmp_ps_mask(cur_d, shifted<1>(cur_dk, next_dk), _CMP_LT_OQ) & inner & in_chunk;
+        prev_dk = cur_dk;
+        cur_d = next_d;
+        cur_dk = next_dk;
+      }
+      const __m512 kp = shifted<15>(prev_k, k);  // the predecessors' keys
+      const __mmask16 kp_valid = static_cast<__mmask16>((valid << 1) | prev_valid);
+      prev_k = k;
+      prev_valid = valid >> 15;
+      const __mmask16 in_order = valid & kp_valid & static_cast<__mmask16>(~outlier) &
+                                 _mm512_cmp_ps_mask(k, _mm512_add_ps(kp, m), _CMP_NLT_UQ) &
+                                 _mm512_cmp_ps_mask(k, _mm512_sub_ps(kp, tol), _CMP_GE_OQ) &
+                                 _mm512_cmp_ps_mask(_mm512_sub_ps(k, kp), join, _CMP_LE_OQ);
+      const int shift = (b & 3) * 16;
+      valid_w |= std::uint64_t{valid} << shift;
+      outlier_w |= std::uint64_t{outlier} << shift;
+      in_order_w |= std::uint64_t{in_order} << shift;
+    }
+    c.valid[w] = valid_w;
+    c.outlier[w] = outlier_w;
+    c.in_order[w] = in_order_w;
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+
+/// Far-end points of an occluded run of `run` points (kept out of line so that no caller compiled for a
+/// wider instruction set can contract α·run + 0.5 into an FMA).
+__attribute__((noinline)) int farEnd(int dilation, float alpha, int run) {
+  return dilation + static_cast<int>(std::floor(alpha * run + 0.5f));
+}
+
+template <bool kQuantize, int kStride, bool kAvx512>
 void improvedLineImpl(const float* key, float sign, const float* depth, std::uint8_t* status,
                       std::ptrdiff_t start, std::ptrdiff_t stride_arg, int n, const OcclusionParams& p,
                       float footprint) {
@@ -115,57 +372,38 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
   int nold = 0;
   float cur_lo = 0.0f, cur_hi = 0.0f, cur_off = 0.0f;  // the newest segment (once `top` is finite)
   float top = -std::numeric_limits<float>::infinity();  // ≥ every segment's hi
-  const float m = kQuantize ? 0.5f : p.margin * footprint;
-  const float join = p.connect * footprint;
-  const float tolerance = p.tolerance, min_parallax = p.min_parallax, alpha = p.alpha;
-  const int dilation = p.dilation;
-  const bool guard = p.outlier_guard > 0.0f && depth != nullptr;
-  const float keep = 1.0f - p.outlier_guard;
+  PrepParams q;
+  q.sign = sign;
+  q.footprint = footprint;
+  q.m = kQuantize ? 0.5f : p.margin * footprint;
+  q.tolerance = p.tolerance;
+  q.join = p.connect * footprint;
+  q.guard = p.outlier_guard > 0.0f && depth != nullptr;
+  q.keep = 1.0f - p.outlier_guard;
+  const float m = q.m, join = q.join, tolerance = q.tolerance, min_parallax = p.min_parallax;
   float prev = 0.0f;
   bool connected = false;  // may the next visible point extend the newest segment?
   int run = 0;             // points in the current occluded run
   int pending = 0;         // far-end points still to mark
-  alignas(64) float key_buf[kChunk + 1];
-  float* const keys = key_buf + 1;  // keys[-1]: the last key of the previous chunk
-  alignas(64) float pars[kChunk];
-  alignas(64) std::uint8_t outlier[kChunk];
-  alignas(64) std::uint8_t in_order[kChunk];
-  constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-  keys[-1] = nan;  // the line's first point has no predecessor
+  Chunk c;
+  float last_key = std::numeric_limits<float>::quiet_NaN();  // the line's first point has no predecessor
   for (int i0 = 0; i0 < n; i0 += kChunk) {
     const int cn = std::min(kChunk, n - i0);
-    const float* const kp = key + start + static_cast<std::ptrdiff_t>(i0) * stride;
-    for (int j = 0; j < cn; ++j) {
-      const float kv = kp[j * stride];
-      const float raw = sign * kv;
-      // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
-      const float k = kQuantize ? sign * std::floor(kv + 0.5f) : raw;
-      keys[j] = finiteKey(raw) ? k : nan;
-      pars[j] = raw - footprint * static_cast<float>(i0 + j);
-    }
-    if (guard) {
-      // A point nearer than both line neighbours by more than the guard fraction is an isolated outlier; NaN
-      // neighbours make both comparisons false. The line's first and last points have one neighbour only.
-      const float* const dp = depth + start + static_cast<std::ptrdiff_t>(i0) * stride;
-      const int j0 = i0 == 0 ? 1 : 0;
-      const int j1 = i0 + cn == n ? cn - 1 : cn;
-      for (int j = 0; j < j0; ++j) outlier[j] = 0;
-      for (int j = j0; j < j1; ++j) {
-        const float d = dp[j * stride];
-        outlier[j] = (d < dp[(j - 1) * stride] * keep) & (d < dp[(j + 1) * stride] * keep);
-      }
-      for (int j = std::max(j1, j0); j < cn; ++j) outlier[j] = 0;
-    }
-    for (int j = 0; j < cn; ++j) {
-      const float k = keys[j], kp = keys[j - 1];
-      in_order[j] = finiteKey(k) & finiteKey(kp) & !(k < kp + m) & (k >= kp - tolerance) & (k - kp <= join);
-    }
-    if (guard)
-      for (int j = 0; j < cn; ++j) in_order[j] &= !outlier[j];
-    for (int j = 0; j < cn; ++j) {
-      const float k = keys[j];
-      if (!finiteKey(k)) continue;
-      const float par = pars[j];
+#if TRICAM_OCCLUSION_X86
+    if constexpr (kAvx512) {
+      if (q.guard)
+        prepAvx512<kQuantize, true>(key + start, depth + start, static_cast<int>(stride), i0, cn, n, q, last_key, c);
+      else
+        prepAvx512<kQuantize, false>(key + start, nullptr, static_cast<int>(stride), i0, cn, n, q, last_key, c);
+    } else
+#endif
+      prepPortable<kQuantize, kStride>(key + start + static_cast<std::ptrdiff_t>(i0) * stride,
+                                       depth ? depth + start + static_cast<std::ptrdiff_t>(i0) * stride : nullptr,
+                                       stride, i0, cn, n, q, last_key, c);
+    std::uint8_t* const st = status + start + static_cast<std::ptrdiff_t>(i0) * stride;
+    for (int j = nextSet(c.valid, 0); j < cn; j = nextSet(c.valid, j + 1)) {
+      const float k = c.keys[j];
+      const float par = c.pars[j];
       bool hidden = false;
       if (k < top + m) {  // a finite top means the newest segment exists
         hidden = k > cur_lo - m && k < cur_hi + m && cur_off - par > min_parallax;
@@ -175,20 +413,20 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
         }
       }
       if (hidden) {
-        markOccluded(status[start + static_cast<std::ptrdiff_t>(i0 + j) * stride]);
+        markOccluded(st[j * stride]);
         ++run;
         connected = false;
         continue;
       }
       if (run > 0) {
-        pending = dilation + static_cast<int>(std::floor(alpha * run + 0.5f));
+        pending = farEnd(p.dilation, p.alpha, run);
         run = 0;
       }
       if (pending > 0) {
-        markOccluded(status[start + static_cast<std::ptrdiff_t>(i0 + j) * stride]);
+        markOccluded(st[j * stride]);
         --pending;
       }
-      if (guard && outlier[j]) continue;
+      if (testBit(c.outlier, j)) continue;
       if (connected && k >= prev - tolerance && k - prev <= join) {
         cur_lo = std::min(cur_lo, k);
         cur_hi = std::max(cur_hi, k);
@@ -208,31 +446,59 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
       }
       prev = k;
       connected = true;
-      if (pending == 0 && top == k) {  // in-order stretch (see above)
-        float hi = k, off = cur_off;
-        while (j + 1 < cn && in_order[j + 1]) {
-          ++j;
-          hi = keys[j];
-          off = std::max(off, pars[j]);
+      if (pending == 0 && top == k) {  // in-order stretch j + 1 … e − 1 (see above)
+        const int e = std::min(nextClear(c.in_order, j + 1), cn);
+        if (e > j + 1) {
+          cur_hi = top = prev = c.keys[e - 1];
+          cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));
+          j = e - 1;
         }
-        cur_hi = top = prev = hi;
-        cur_off = off;
       }
     }
-    keys[-1] = keys[cn - 1];
+    last_key = c.keys[cn - 1];
   }
+}
+
+/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ); TRICAM_SIMD=sse2|avx2 caps it (the project's
+/// convention, see grabber/src/bilinear_impl.h). Evaluated once.
+int simdLevel() {
+#if TRICAM_OCCLUSION_X86
+  static const int level = [] {
+    int l = 0;
+    if (__builtin_cpu_supports("avx2")) l = 1;
+    if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq"))
+      l = 2;
+    if (const char* cap = std::getenv("TRICAM_SIMD")) {
+      if (std::strcmp(cap, "sse2") == 0) l = 0;
+      if (std::strcmp(cap, "avx2") == 0 && l > 1) l = 1;
+    }
+    return l;
+  }();
+  return level;
+#else
+  return 0;
+#endif
+}
+
+template <bool kQuantize>
+void improvedLineQ(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
+                   std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+  if (stride == 1 || stride == -1) {
+#if TRICAM_OCCLUSION_X86
+    if (simdLevel() >= 2)
+      return improvedLineImpl<kQuantize, 0, true>(key, sign, depth, status, start, stride, n, p, footprint);
+#endif
+    if (stride == 1) return improvedLineImpl<kQuantize, 1, false>(key, sign, depth, status, start, 1, n, p, footprint);
+    return improvedLineImpl<kQuantize, -1, false>(key, sign, depth, status, start, -1, n, p, footprint);
+  }
+  improvedLineImpl<kQuantize, 0, false>(key, sign, depth, status, start, stride, n, p, footprint);
 }
 
 void improvedLine(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
                   std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
-  if (p.quantize) {
-    if (stride == 1) return improvedLineImpl<true, 1>(key, sign, depth, status, start, 1, n, p, footprint);
-    if (stride == -1) return improvedLineImpl<true, -1>(key, sign, depth, status, start, -1, n, p, footprint);
-    return improvedLineImpl<true, 0>(key, sign, depth, status, start, stride, n, p, footprint);
-  }
-  if (stride == 1) return improvedLineImpl<false, 1>(key, sign, depth, status, start, 1, n, p, footprint);
-  if (stride == -1) return improvedLineImpl<false, -1>(key, sign, depth, status, start, -1, n, p, footprint);
-  improvedLineImpl<false, 0>(key, sign, depth, status, start, stride, n, p, footprint);
+  if (p.quantize) return improvedLineQ<true>(key, sign, depth, status, start, stride, n, p, footprint);
+  improvedLineQ<false>(key, sign, depth, status, start, stride, n, p, footprint);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The fused pipeline on the synthetic two-camera rig (see synthetic_scene.h).
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -8,6 +9,11 @@
 #include <tricam/fusion.h>
 
 #include "synthetic_scene.h"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 namespace {
 
@@ -308,3 +314,87 @@ TEST_F(FusionTest, ColoursAreBilinearSamplesOfTheChosenCamera) {
 }
 
 }  // namespace
+
+#if defined(__linux__)
+namespace {
+
+/// An image buffer between two inaccessible pages, flush against one of them: a read before its first byte
+/// (at_end false) or past its last byte (at_end true) faults.
+class GuardedBuffer {
+ public:
+  GuardedBuffer(std::size_t size, bool at_end) {
+    const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+    const std::size_t body = (size + page - 1) / page * page;
+    total_ = body + 2 * page;
+    void* m = mmap(nullptr, total_, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    base_ = static_cast<std::uint8_t*>(m);
+    mprotect(base_ + page, body, PROT_READ | PROT_WRITE);
+    data_ = at_end ? base_ + page + body - size : base_ + page;
+  }
+  ~GuardedBuffer() { munmap(base_, total_); }
+  GuardedBuffer(const GuardedBuffer&) = delete;
+  GuardedBuffer& operator=(const GuardedBuffer&) = delete;
+  std::uint8_t* data() const { return data_; }
+
+ private:
+  std::uint8_t* base_ = nullptr;
+  std::uint8_t* data_ = nullptr;
+  std::size_t total_ = 0;
+};
+
+// Small colour cameras (narrower than the ToF) that the ToF view overfills, so that many points sample the images' last (and first)
+// pixels; each image is flush against an inaccessible page, so that a read outside it crashes the test. Also
+// rigs whose cameras have different channel counts.
+TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
+  const Scene& s = *scene_;
+  Rig rig = s.rig;
+  const int w = 40, h = 30;
+  for (ColorCamera& cam : rig.cameras) {
+    cam.model.width = w;
+    cam.model.height = h;
+    cam.model.fx = cam.model.fy = 80;
+    cam.model.cx = 19.5;
+    cam.model.cy = 14.5;
+  }
+  std::mt19937 rng(3);
+  const int pairs[][2] = {{3, 3}, {4, 4}, {3, 4}, {4, 3}, {1, 3}, {3, 1}};
+  for (const auto& ch : pairs)
+    for (int pad : {0, 1, 5})
+      for (bool at_end : {true, false}) {
+        std::vector<std::unique_ptr<GuardedBuffer>> bufs;
+        std::vector<ImageView> views(2);
+        for (int c = 0; c < 2; ++c) {
+          const std::size_t step = static_cast<std::size_t>(w) * ch[c] + pad;
+          const std::size_t size = step * (h - 1) + static_cast<std::size_t>(w) * ch[c];  // no padding after the last row
+          bufs.push_back(std::make_unique<GuardedBuffer>(size, at_end));
+          for (std::size_t b = 0; b < size; ++b) bufs.back()->data()[b] = static_cast<std::uint8_t>(rng());
+          views[c].data = bufs.back()->data();
+          views[c].width = w;
+          views[c].height = h;
+          views[c].channels = ch[c];
+          views[c].step = step;
+        }
+        Fuser fuser(rig);
+        FusedFrame out;
+        fuser.allocate(out);
+        fuser.checkInputs(s.view(), views);
+        fuser.fuse(s.view(), views, out);
+        int coloured = 0, corner = 0;
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          if (out.source[i] == 0) {
+            ASSERT_EQ(out.rgba[i], 0u) << i;
+            continue;
+          }
+          const int c = out.source[i] - 1;
+          const float u = fuser.camera(c).u()[i], v = fuser.camera(c).v()[i];
+          ASSERT_EQ(out.rgba[i], sampleBilinear(views[c], u, v))
+              << "channels " << ch[0] << "/" << ch[1] << " pad " << pad << " point " << i << " camera " << c;
+          ++coloured;
+          corner += u >= w - 2 && v >= h - 2;
+        }
+        EXPECT_GT(coloured, 10000);
+        EXPECT_GT(corner, 0);
+      }
+}
+}  // namespace
+#endif

@@ -133,7 +133,6 @@ struct alignas(64) SamplerTables {
   std::int32_t step[16] = {}, chans[16] = {};
   std::int64_t base[8] = {};   // address of the image's first byte
   std::int64_t down[8] = {};   // from a point's row-y0 run to its row-(y0 + 1) run: step − early
-  std::int64_t early[8] = {};  // bits the row-(y0 + 1) run starts before pixel x0 (16 for 3 channels)
   std::uint8_t sampled[16] = {};  // by source: 1 = the kernel colours these points (index 0: uncoloured)
   std::int64_t dummy = 0;         // address of 8 readable bytes, fetched for the lanes that sample nothing
 };
@@ -153,146 +152,165 @@ bool avx512SamplerAvailable() {
 
 constexpr int kSampleBlock = 128;  ///< points per block of sampleAllAvx512 (a multiple of 16)
 
-/** \brief Step 2 of sampleAllAvx512: run0[j] = the 8 bytes at address at0[j], run1[j] = those at at1[j]
- * shifted right by sh1[j] bits. Plain scalar loads: on Zen 4 they are much faster than 64-bit gathers.
- * Out of line and compiled for the baseline ISA, so that it stays scalar (no gathers) wherever it is called. */
-__attribute__((noinline)) void fetchRuns(const std::int64_t* at0, const std::int64_t* at1, const std::int64_t* sh1,
-                                         std::uint64_t* run0, std::uint64_t* run1, int m) {
+/// One block of sampleAllAvx512 between its steps: per point the weights, the camera's channel count and the
+/// addresses of the two 8-byte runs (8 readable dummy bytes for unsampled points); per 16 points the masks of
+/// the sampled and of the in-range points.
+struct alignas(64) SampleBlock {
+  float w00[kSampleBlock], w01[kSampleBlock], w10[kSampleBlock], w11[kSampleBlock];
+  std::int32_t chans[kSampleBlock];
+  std::int64_t at0[kSampleBlock], at1[kSampleBlock];
+  __mmask16 sampled[kSampleBlock / 16], in_range[kSampleBlock / 16];
+  int m = 0;         // points in the block (a multiple of 16 but for the last block)
+  bool any = false;  // some point of the block is sampled
+};
+
+/** \brief Step 2 of sampleAllAvx512: run0[j] = the 8 bytes at address cur.at0[j], run1[j] = those at cur.at1[j].
+ * Plain scalar loads: on Zen 4 they beat 64-bit gathers (software prefetching of the next block was
+ * measured slower). Out of line and compiled for the baseline ISA, so that it stays scalar (no gathers). */
+__attribute__((noinline)) void fetchRuns(const SampleBlock& cur, std::uint64_t* run0, std::uint64_t* run1) {
+  const int m = (cur.m + 15) & ~15;
   for (int j = 0; j < m; ++j) {
-    std::uint64_t a, d;
-    std::memcpy(&a, reinterpret_cast<const void*>(at0[j]), 8);
-    std::memcpy(&d, reinterpret_cast<const void*>(at1[j]), 8);
-    run0[j] = a;
-    run1[j] = d >> sh1[j];
+    std::memcpy(run0 + j, reinterpret_cast<const void*>(cur.at0[j]), 8);
+    std::memcpy(run1 + j, reinterpret_cast<const void*>(cur.at1[j]), 8);
   }
 }
 
 // GCC 12's own AVX-512 headers trip -Wmaybe-uninitialized (their _mm512_undefined_* placeholders).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/// Step 1 of sampleAllAvx512 for the points [b0, b0 + kSampleBlock) ∩ [0, n) (see there).
+TRICAM_TARGET_AVX512_VBMI void prepareBlock(const SamplerTables& t, const int* cams, int ncams,
+                                            const float* const* cu, const float* const* cv, const std::uint8_t* src,
+                                            std::size_t n, std::size_t b0, SampleBlock& blk) {
+  const __m512i xmax_t = _mm512_load_si512(t.xmax), ymax_t = _mm512_load_si512(t.ymax);
+  const __m512i step_t = _mm512_load_si512(t.step), chans_t = _mm512_load_si512(t.chans);
+  const __m512i base_t = _mm512_load_si512(t.base), down_t = _mm512_load_si512(t.down);
+  const __m512i dummy = _mm512_set1_epi64(t.dummy);
+  const __m128i sampled = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t.sampled));
+  const __m512 one = _mm512_set1_ps(1.0f);
+  const __m512i ones = _mm512_set1_epi32(1);
+  blk.m = static_cast<int>(std::min<std::size_t>(kSampleBlock, n - b0));
+  blk.any = false;
+  for (int j0 = 0; j0 < blk.m; j0 += 16) {
+    const std::size_t i0 = b0 + static_cast<std::size_t>(j0);
+    const std::size_t left = n - i0;
+    const __mmask16 in_range = left >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1);
+    const __m128i s = _mm_maskz_loadu_epi8(in_range, src + i0);  // source ≤ 8, a valid pshufb index
+    const __m128i sel = _mm_shuffle_epi8(sampled, s);
+    const __mmask16 k = _mm_test_epi8_mask(sel, sel);
+    blk.in_range[j0 / 16] = in_range;
+    blk.sampled[j0 / 16] = k;
+    blk.any |= k != 0;
+    __m512 u = _mm512_setzero_ps(), v = _mm512_setzero_ps();
+    for (int j = 0; j < ncams; ++j) {
+      const int c = cams[j];
+      const __mmask16 kc = _mm_mask_cmpeq_epi8_mask(k, s, _mm_set1_epi8(static_cast<char>(c + 1)));
+      u = _mm512_mask_loadu_ps(u, kc, cu[c] + i0);
+      v = _mm512_mask_loadu_ps(v, kc, cv[c] + i0);
+    }
+    // Camera per lane (source − 1; lanes not in k get table entry 15 or 7, unused).
+    const __m512i cam = _mm512_sub_epi32(_mm512_cvtepu8_epi32(s), ones);
+    const __m512i x0 = _mm512_min_epi32(_mm512_cvttps_epi32(u), _mm512_permutexvar_epi32(cam, xmax_t));
+    const __m512i y0 = _mm512_min_epi32(_mm512_cvttps_epi32(v), _mm512_permutexvar_epi32(cam, ymax_t));
+    const __m512 fx = _mm512_sub_ps(u, _mm512_cvtepi32_ps(x0)), fy = _mm512_sub_ps(v, _mm512_cvtepi32_ps(y0));
+    const __m512 gx = _mm512_sub_ps(one, fx), gy = _mm512_sub_ps(one, fy);
+    _mm512_store_ps(blk.w00 + j0, _mm512_mul_ps(gx, gy));
+    _mm512_store_ps(blk.w01 + j0, _mm512_mul_ps(fx, gy));
+    _mm512_store_ps(blk.w10 + j0, _mm512_mul_ps(gx, fy));
+    _mm512_store_ps(blk.w11 + j0, _mm512_mul_ps(fx, fy));
+    const __m512i chans = _mm512_permutexvar_epi32(cam, chans_t);
+    _mm512_store_si512(blk.chans + j0, chans);
+    const __m512i off = _mm512_add_epi32(_mm512_mullo_epi32(y0, _mm512_permutexvar_epi32(cam, step_t)),
+                                         _mm512_mullo_epi32(x0, chans));
+    for (int h = 0; h < 2; ++h) {  // lanes 0..7, 8..15: 64-bit addresses
+      const __m256i cam8 = h ? _mm512_extracti64x4_epi64(cam, 1) : _mm512_castsi512_si256(cam);
+      const __m256i off8 = h ? _mm512_extracti64x4_epi64(off, 1) : _mm512_castsi512_si256(off);
+      const __m512i cam64 = _mm512_cvtepu32_epi64(cam8);
+      const auto k8 = static_cast<__mmask8>(h ? k >> 8 : k);
+      const __m512i a0 = _mm512_add_epi64(_mm512_permutexvar_epi64(cam64, base_t), _mm512_cvtepi32_epi64(off8));
+      const __m512i a1 = _mm512_add_epi64(a0, _mm512_permutexvar_epi64(cam64, down_t));
+      const int j = j0 + 8 * h;
+      _mm512_store_si512(blk.at0 + j, _mm512_mask_mov_epi64(dummy, k8, a0));
+      _mm512_store_si512(blk.at1 + j, _mm512_mask_mov_epi64(dummy, k8, a1));
+    }
+  }
+}
+
+/// Step 3 of sampleAllAvx512 for a block prepared at b0 whose runs are in run0, run1 (see there).
+TRICAM_TARGET_AVX512_VBMI void colourBlock(const SampleBlock& blk, const std::uint64_t* run0,
+                                           const std::uint64_t* run1, std::uint32_t* rgba) {
+  const __m512 half = _mm512_set1_ps(0.5f);
+  const __m512i alpha = _mm512_set1_epi32(0xff00);  // R | 0xff00, shifted by 16: R and alpha 255
+  const __m512i eight = _mm512_set1_epi32(8);
+  // Byte k of lane j's run (runs of lanes 0..7 in the first table, 8..15 in the second): j·8 + k.
+  const __m512i run = _mm512_set_epi32(120, 112, 104, 96, 88, 80, 72, 64, 56, 48, 40, 32, 24, 16, 8, 0);
+  const __mmask64 low_bytes = 0x1111111111111111ull;  // byte 0 of each 32-bit lane, the others zeroed
+  for (int j0 = 0; j0 < blk.m; j0 += 16) {
+    const __mmask16 k = blk.sampled[j0 / 16], in_range = blk.in_range[j0 / 16];
+    if (!k) {
+      _mm512_mask_storeu_epi32(rgba + j0, in_range, _mm512_setzero_si512());
+      continue;
+    }
+    const __m512i r00 = _mm512_load_si512(run0 + j0), r01 = _mm512_load_si512(run0 + j0 + 8);
+    const __m512i r10 = _mm512_load_si512(run1 + j0), r11 = _mm512_load_si512(run1 + j0 + 8);
+    const __m512 w00 = _mm512_load_ps(blk.w00 + j0), w01 = _mm512_load_ps(blk.w01 + j0);
+    const __m512 w10 = _mm512_load_ps(blk.w10 + j0), w11 = _mm512_load_ps(blk.w11 + j0);
+    const __m512i chans = _mm512_load_si512(blk.chans + j0);
+    const __m512i early = _mm512_sub_epi32(eight, _mm512_add_epi32(chans, chans));  // 8 − 2c: 2 or 0 bytes
+    __m512i q[3];
+    for (int ch = 0; ch < 3; ++ch) {  // B, G, R: bytes ch and c + ch of row y0's run, early more of row y0 + 1's
+      const __m512i ia = _mm512_add_epi32(run, _mm512_set1_epi32(ch)), ib = _mm512_add_epi32(ia, chans);
+      const __m512i id = _mm512_add_epi32(ia, early), ie = _mm512_add_epi32(ib, early);
+      const __m512 a = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ia, r01));
+      const __m512 b = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ib, r01));
+      const __m512 d = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, id, r11));
+      const __m512 e = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, ie, r11));
+      __m512 acc = _mm512_mul_ps(w00, a);
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w01, b));
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w10, d));
+      acc = _mm512_add_ps(acc, _mm512_mul_ps(w11, e));
+      acc = _mm512_add_ps(acc, half);
+      q[ch] = _mm512_cvttps_epi32(acc);  // in [0, 255]: the weights sum to 1 within a few ulp
+    }
+    // B → bits 0..7, G → 8..15, R → 16..23, alpha 255 → 24..31; 0 for the points not sampled here.
+    const __m512i out = _mm512_maskz_ternarylogic_epi32(k, q[0], _mm512_slli_epi32(q[1], 8),
+                                                        _mm512_slli_epi32(_mm512_or_si512(q[2], alpha), 16), 0xfe);
+    _mm512_mask_storeu_epi32(rgba + j0, in_range, out);
+  }
+}
+
 /** \brief Pass 3 with AVX-512 for all cameras at once: rgba[i] = sampleBilinearScalar(img[c], u_c[i], v_c[i])
  * for every i whose source src[i] = c + 1 names a camera with t.sampled[src[i]] set; 0 for every other i (the
  * caller then samples the points of the remaining cameras, if any).
  *
  * Each point is sampled once, from its own camera: lane permutes pick that camera's constants out of `t`
  * and its u, v are loaded under the mask of its source. The same float operations as the reference, in the
- * same order, one point per lane and one channel at a time. Blocks of kSampleBlock points, in three steps:
- *  1. (vector, 16 points at a time) the weights as in the reference: x0 = min(⌊u⌋, w − 2), fx = u − x0,
- *     w00 = (1 − fx)(1 − fy), …; and the addresses of the two 8-byte runs that hold the four neighbours,
- *     pixels x0 and x0 + 1 of rows y0 and y0 + 1. Neither run reads a byte outside the image: row y0's
- *     [y0·step + x0·c, +8) ends at most 2 bytes into row y0 + 1; for 3 channels row y0 + 1's run starts
- *     2 bytes early, so it ends with pixel x0 + 1's last byte even at the image's last pixel (and, row
- *     y0 + 1 being ≥ 1, never starts before the buffer); it is then shifted right by 16 bits.
- *  2. (scalar, fetchRuns) the 2 loads of 8 bytes per point — on Zen 4 scalar loads beat vpgatherqq by far.
- *  3. (vector) vpermt2b (VBMI), zero-masked to the low byte of each 32-bit lane, spreads channel k of
- *     pixel x0 (byte k of a run) and of pixel x0 + 1 (byte c + k) of 16 points into 16 lanes, which are
- *     converted to float; then w00·a + w01·b + w10·d + w11·e + 0.5 per channel, truncated, packed as
- *     0xffRRGGBB.
+ * same order, one point per lane and one channel at a time. Blocks of kSampleBlock points, in three steps
+ * (block b + 1 is prepared between the loads and the colours of block b, so that they overlap):
+ *  1. (prepareBlock; vector, 16 points at a time) the weights as in the reference: x0 = min(⌊u⌋, w − 2),
+ *     fx = u − x0, w00 = (1 − fx)(1 − fy), …; and the addresses of the two 8-byte runs that hold the four
+ *     neighbours, pixels x0 and x0 + 1 of rows y0 and y0 + 1. Neither run reads a byte outside the image:
+ *     row y0's [y0·step + x0·c, +8) ends at most 2 bytes into row y0 + 1; for 3 channels row y0 + 1's run
+ *     starts 2 bytes early, so it ends with pixel x0 + 1's last byte even at the image's last pixel (and,
+ *     row y0 + 1 being ≥ 1, never starts before the buffer); 4 channels need no such offset.
+ *  2. (fetchRuns; scalar) the 2 loads of 8 bytes per point (on Zen 4, faster than vpgatherqq).
+ *  3. (colourBlock; vector) vpermt2b (VBMI), zero-masked to the low byte of each 32-bit lane, spreads
+ *     channel k of pixel x0 (byte k of row y0's run, 8 − 2c + k of row y0 + 1's) and of pixel x0 + 1 (c more)
+ *     of 16 points into 16 lanes, which are converted to float; then w00·a + w01·b + w10·d + w11·e + 0.5 per
+ *     channel, truncated, packed as 0xffRRGGBB.
  * Needs t filled by the caller for every camera it marks sampled (see avx512Sampling). */
 TRICAM_TARGET_AVX512_VBMI void sampleAllAvx512(const SamplerTables& t, const int* cams, int ncams,
                                                const float* const* cu, const float* const* cv,
                                                const std::uint8_t* src, std::size_t n, std::uint32_t* rgba) {
-  const __m512i xmax_t = _mm512_load_si512(t.xmax), ymax_t = _mm512_load_si512(t.ymax);
-  const __m512i step_t = _mm512_load_si512(t.step), chans_t = _mm512_load_si512(t.chans);
-  const __m512i base_t = _mm512_load_si512(t.base), down_t = _mm512_load_si512(t.down);
-  const __m512i early_t = _mm512_load_si512(t.early), dummy = _mm512_set1_epi64(t.dummy);
-  const __m128i sampled = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t.sampled));
-  const __m512 one = _mm512_set1_ps(1.0f), half = _mm512_set1_ps(0.5f);
-  const __m512i zero = _mm512_setzero_si512(), ones = _mm512_set1_epi32(1);
-  const __m512i alpha = _mm512_set1_epi32(0xff00);  // R | 0xff00, shifted by 16: R and alpha 255
-  // Byte k of lane j's run (runs of lanes 0..7 in the first table, 8..15 in the second): j·8 + k.
-  const __m512i run = _mm512_set_epi32(120, 112, 104, 96, 88, 80, 72, 64, 56, 48, 40, 32, 24, 16, 8, 0);
-  const __mmask64 low_bytes = 0x1111111111111111ull;  // byte 0 of each 32-bit lane, the others zeroed
-
-  constexpr int kVec = kSampleBlock / 16;
-  alignas(64) float w00_b[kSampleBlock], w01_b[kSampleBlock], w10_b[kSampleBlock], w11_b[kSampleBlock];
-  alignas(64) std::int32_t chans_b[kSampleBlock];
-  alignas(64) std::int64_t at0[kSampleBlock], at1[kSampleBlock], sh1[kSampleBlock];
+  SampleBlock blk[2];
   alignas(64) std::uint64_t run0[kSampleBlock], run1[kSampleBlock];
-  __mmask16 kv[kVec], rv[kVec];
-
-  for (std::size_t b0 = 0; b0 < n; b0 += kSampleBlock) {
-    const int nv = static_cast<int>((std::min<std::size_t>(kSampleBlock, n - b0) + 15) / 16);
-    // 1. Weights and run addresses.
-    bool any = false;
-    for (int g = 0; g < nv; ++g) {
-      const std::size_t i0 = b0 + 16 * static_cast<std::size_t>(g);
-      const std::size_t left = n - i0;
-      const __mmask16 in_range =
-          left >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1);
-      const __m128i s = _mm_maskz_loadu_epi8(in_range, src + i0);  // source ≤ 8, a valid pshufb index
-      const __m128i sel = _mm_shuffle_epi8(sampled, s);
-      const __mmask16 k = _mm_test_epi8_mask(sel, sel);
-      rv[g] = in_range;
-      kv[g] = k;
-      any |= k != 0;
-      __m512 u = _mm512_setzero_ps(), v = _mm512_setzero_ps();
-      for (int j = 0; j < ncams; ++j) {
-        const int c = cams[j];
-        const __mmask16 kc = _mm_mask_cmpeq_epi8_mask(k, s, _mm_set1_epi8(static_cast<char>(c + 1)));
-        u = _mm512_mask_loadu_ps(u, kc, cu[c] + i0);
-        v = _mm512_mask_loadu_ps(v, kc, cv[c] + i0);
-      }
-      // Camera per lane (source − 1; lanes not in k get table entry 15 or 7, unused).
-      const __m512i cam = _mm512_sub_epi32(_mm512_cvtepu8_epi32(s), ones);
-      const __m512i x0 = _mm512_min_epi32(_mm512_cvttps_epi32(u), _mm512_permutexvar_epi32(cam, xmax_t));
-      const __m512i y0 = _mm512_min_epi32(_mm512_cvttps_epi32(v), _mm512_permutexvar_epi32(cam, ymax_t));
-      const __m512 fx = _mm512_sub_ps(u, _mm512_cvtepi32_ps(x0)), fy = _mm512_sub_ps(v, _mm512_cvtepi32_ps(y0));
-      const __m512 gx = _mm512_sub_ps(one, fx), gy = _mm512_sub_ps(one, fy);
-      const int j0 = 16 * g;
-      _mm512_store_ps(w00_b + j0, _mm512_mul_ps(gx, gy));
-      _mm512_store_ps(w01_b + j0, _mm512_mul_ps(fx, gy));
-      _mm512_store_ps(w10_b + j0, _mm512_mul_ps(gx, fy));
-      _mm512_store_ps(w11_b + j0, _mm512_mul_ps(fx, fy));
-      const __m512i chans = _mm512_permutexvar_epi32(cam, chans_t);
-      _mm512_store_si512(chans_b + j0, chans);
-      const __m512i off = _mm512_add_epi32(_mm512_mullo_epi32(y0, _mm512_permutexvar_epi32(cam, step_t)),
-                                           _mm512_mullo_epi32(x0, chans));
-      for (int h = 0; h < 2; ++h) {  // lanes 0..7, 8..15: 64-bit addresses
-        const __m256i cam8 = h ? _mm512_extracti64x4_epi64(cam, 1) : _mm512_castsi512_si256(cam);
-        const __m256i off8 = h ? _mm512_extracti64x4_epi64(off, 1) : _mm512_castsi512_si256(off);
-        const __m512i cam64 = _mm512_cvtepu32_epi64(cam8);
-        const auto k8 = static_cast<__mmask8>(h ? k >> 8 : k);
-        const __m512i a0 = _mm512_add_epi64(_mm512_permutexvar_epi64(cam64, base_t), _mm512_cvtepi32_epi64(off8));
-        const __m512i a1 = _mm512_add_epi64(a0, _mm512_permutexvar_epi64(cam64, down_t));
-        _mm512_store_si512(at0 + j0 + 8 * h, _mm512_mask_mov_epi64(dummy, k8, a0));
-        _mm512_store_si512(at1 + j0 + 8 * h, _mm512_mask_mov_epi64(dummy, k8, a1));
-        _mm512_store_si512(sh1 + j0 + 8 * h, _mm512_maskz_permutexvar_epi64(k8, cam64, early_t));
-      }
-    }
-    if (!any) {
-      for (int g = 0; g < nv; ++g) _mm512_mask_storeu_epi32(rgba + b0 + 16 * g, rv[g], zero);
-      continue;
-    }
-    // 2. The runs.
-    fetchRuns(at0, at1, sh1, run0, run1, 16 * nv);
-    // 3. Colours.
-    for (int g = 0; g < nv; ++g) {
-      const int j0 = 16 * g;
-      const __m512i r00 = _mm512_load_si512(run0 + j0), r01 = _mm512_load_si512(run0 + j0 + 8);
-      const __m512i r10 = _mm512_load_si512(run1 + j0), r11 = _mm512_load_si512(run1 + j0 + 8);
-      const __m512 w00 = _mm512_load_ps(w00_b + j0), w01 = _mm512_load_ps(w01_b + j0);
-      const __m512 w10 = _mm512_load_ps(w10_b + j0), w11 = _mm512_load_ps(w11_b + j0);
-      const __m512i chans = _mm512_load_si512(chans_b + j0);
-      __m512i q[3];
-      for (int ch = 0; ch < 3; ++ch) {  // B, G, R: bytes ch and c + ch of each run
-        const __m512i ia = _mm512_add_epi32(run, _mm512_set1_epi32(ch)), ib = _mm512_add_epi32(ia, chans);
-        const __m512 a = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ia, r01));
-        const __m512 b = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r00, ib, r01));
-        const __m512 d = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, ia, r11));
-        const __m512 e = _mm512_cvtepi32_ps(_mm512_maskz_permutex2var_epi8(low_bytes, r10, ib, r11));
-        __m512 acc = _mm512_mul_ps(w00, a);
-        acc = _mm512_add_ps(acc, _mm512_mul_ps(w01, b));
-        acc = _mm512_add_ps(acc, _mm512_mul_ps(w10, d));
-        acc = _mm512_add_ps(acc, _mm512_mul_ps(w11, e));
-        acc = _mm512_add_ps(acc, half);
-        q[ch] = _mm512_cvttps_epi32(acc);  // in [0, 255]: the weights sum to 1 within a few ulp
-      }
-      // B → bits 0..7, G → 8..15, R → 16..23, alpha 255 → 24..31; 0 for the points not sampled here.
-      const __m512i out = _mm512_maskz_ternarylogic_epi32(kv[g], q[0], _mm512_slli_epi32(q[1], 8),
-                                                          _mm512_slli_epi32(_mm512_or_si512(q[2], alpha), 16), 0xfe);
-      _mm512_mask_storeu_epi32(rgba + b0 + j0, rv[g], out);
-    }
+  if (n == 0) return;
+  prepareBlock(t, cams, ncams, cu, cv, src, n, 0, blk[0]);
+  for (std::size_t b0 = 0, b = 0; b0 < n; b0 += kSampleBlock, ++b) {
+    const SampleBlock& cur = blk[b & 1];
+    if (cur.any) fetchRuns(cur, run0, run1);
+    if (b0 + kSampleBlock < n) prepareBlock(t, cams, ncams, cu, cv, src, n, b0 + kSampleBlock, blk[(b + 1) & 1]);
+    colourBlock(cur, run0, run1, rgba + b0);
   }
 }
 #pragma GCC diagnostic pop
@@ -426,7 +444,6 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
       t.chans[c] = im.channels;
       t.base[c] = reinterpret_cast<std::intptr_t>(im.data);
       t.down[c] = static_cast<std::int64_t>(im.step) - early;
-      t.early[c] = 8 * early;
       t.sampled[c + 1] = 1;
       cu[c] = cams_[c].u().data();
       cv[c] = cams_[c].v().data();

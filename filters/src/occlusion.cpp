@@ -122,6 +122,11 @@ constexpr int kWords = kChunk / 64;
 
 inline bool finiteKey(float a) { return std::fabs(a) <= std::numeric_limits<float>::max(); }
 
+/// A piece of one surface: the key interval it covers and its largest parallax offset.
+struct Segment {
+  float lo, hi, offset;
+};
+
 /// What the pre-pass hands the scan for one chunk of a line (element j of the chunk is line point i0 + j).
 struct Chunk {
   alignas(64) float keys[kChunk];  ///< NaN where the key is not finite
@@ -178,11 +183,33 @@ inline float rangeMax(const float* pars, int a, int b) {
   return r;
 }
 
-/// Constants of the pre-pass, derived once per line from the parameters.
+/// a · b, rounded on its own even where the code is compiled with FMA available (an SSE builtin, which
+/// the compiler does not contract with a later addition).
+inline float product(float a, float b) {
+#if defined(__SSE2__)
+  return _mm_cvtss_f32(_mm_mul_ss(_mm_set_ss(a), _mm_set_ss(b)));
+#else
+  return a * b;
+#endif
+}
+
+/// Constants of the pre-pass and the scan, derived once per line from the parameters.
 struct PrepParams {
   float sign, footprint, m, tolerance, join, keep;
   bool guard;
 };
+
+inline PrepParams prepParams(const OcclusionParams& p, float sign, float footprint, const float* depth) {
+  PrepParams q;
+  q.sign = sign;
+  q.footprint = footprint;
+  q.m = p.quantize ? 0.5f : product(p.margin, footprint);
+  q.tolerance = p.tolerance;
+  q.join = product(p.connect, footprint);
+  q.guard = p.outlier_guard > 0.0f && depth != nullptr;
+  q.keep = 1.0f - p.outlier_guard;
+  return q;
+}
 
 /// Flags (0 or 1) f[0 … 63] as the bits of a word.
 inline std::uint64_t packFlags(const std::uint8_t* f) {
@@ -269,9 +296,9 @@ TRICAM_OCCLUSION_AVX512 inline __m512 loadPoints(const float* line, int dir, int
   return _mm512_permutexvar_ps(_mm512_setr_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0), v);
 }
 
-/// finiteKey per lane.
+/// finiteKey per lane: not a NaN (quiet 0x01, signalling 0x80) nor an infinity (+0x08, −0x10).
 TRICAM_OCCLUSION_AVX512 inline __mmask16 finiteLanes(__m512 x) {
-  return _mm512_cmp_ps_mask(_mm512_abs_ps(x), _mm512_set1_ps(std::numeric_limits<float>::max()), _CMP_LE_OQ);
+  return static_cast<__mmask16>(~_mm512_fpclass_ps_mask(x, 0x01 | 0x80 | 0x08 | 0x10));
 }
 
 /// Sixteen consecutive lanes of the blocks `lo`, `hi` laid end to end, starting at lane kShift of `lo`.
@@ -280,106 +307,173 @@ TRICAM_OCCLUSION_AVX512 inline __m512 shifted(__m512 lo, __m512 hi) {
   return _mm512_castsi512_ps(_mm512_alignr_epi32(_mm512_castps_si512(hi), _mm512_castps_si512(lo), kShift));
 }
 
+/// The pre-pass's constants and what it carries from one block of 16 points to the next.
+struct PrepState {
+  __m512 sign, fp, m, tol, join, keep, nan;
+  bool sign_is_one, tolerance_implied;
+  __m512 pos;                   // the block's line positions, as floats
+  __m512 prev_k;                // lane 15: the key of the point before the block
+  unsigned prev_valid;          // … and whether it is valid
+  __m512 prev_dk, cur_d, cur_dk;  // depth · keep of the previous block, depth and depth · keep of this one
+};
+
+/// One block of prepAvx512: points e … e + 15 of the row, `count` of them in the chunk. kFull: all 16 are
+/// in the chunk, have both row neighbours, and the next block lies in the row (no lane masks needed).
+template <bool kQuantize, bool kGuard, bool kFull>
+TRICAM_OCCLUSION_AVX512 __attribute__((always_inline)) inline void prepBlock(
+    const float* line_key, const float* line_depth, int dir, int e, int count, int n, PrepState& s, float* keys,
+    float* pars, unsigned& valid_bits, unsigned& outlier_bits, unsigned& in_order_bits) {
+  constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
+  const __mmask16 in_chunk = kFull ? 0xffff : firstLanes(count);
+  const __m512 kv = loadPoints(line_key, dir, e, kFull ? 16 : count);
+  // sign · kv; for sign = 1 that is kv itself (bit for bit, NaNs aside, and those are not used).
+  const __m512 raw = s.sign_is_one ? kv : _mm512_mul_round_ps(s.sign, kv, kRound);
+  const __mmask16 valid = finiteLanes(raw) & in_chunk;
+  __m512 k = raw;
+  if (kQuantize) {
+    const __m512 px = _mm512_roundscale_ps(_mm512_add_ps(kv, _mm512_set1_ps(0.5f)),
+                                           _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    k = _mm512_mul_round_ps(s.sign, px, kRound);
+  }
+  k = _mm512_mask_blend_ps(valid, s.nan, k);
+  _mm512_store_ps(keys, k);
+  _mm512_store_ps(pars, _mm512_sub_ps(raw, _mm512_mul_round_ps(s.fp, s.pos, kRound)));
+  s.pos = _mm512_add_ps(s.pos, _mm512_set1_ps(16.0f));
+  __mmask16 outlier = 0;
+  if (kGuard) {
+    const __m512 next_d = loadPoints(line_depth, dir, e + 16, kFull ? 16 : n - e - 16);
+    const __m512 next_dk = _mm512_mul_round_ps(next_d, s.keep, kRound);
+    // Not the row's first and last points (one neighbour only).
+    const __mmask16 inner =
+        kFull ? 0xffff : static_cast<__mmask16>(firstLanes(n - 1 - e) & (e == 0 ? 0xfffeu : 0xffffu) & in_chunk);
+    outlier = _mm512_cmp_ps_mask(s.cur_d, shifted<15>(s.prev_dk, s.cur_dk), _CMP_LT_OQ) &
+              _mm512_cmp_ps_mask(s.cur_d, shifted<1>(s.cur_dk, next_dk), _CMP_LT_OQ) & inner;
+    s.prev_dk = s.cur_dk;
+    s.cur_d = next_d;
+    s.cur_dk = next_dk;
+  }
+  const __m512 kp = shifted<15>(s.prev_k, k);  // the predecessors' keys
+  const __mmask16 kp_valid = static_cast<__mmask16>((valid << 1) | s.prev_valid);
+  s.prev_k = k;
+  s.prev_valid = valid >> 15;
+  __mmask16 in_order = valid & kp_valid & static_cast<__mmask16>(~outlier) &
+                       _mm512_cmp_ps_mask(k, _mm512_add_ps(kp, s.m), _CMP_NLT_UQ) &
+                       _mm512_cmp_ps_mask(_mm512_sub_ps(k, kp), s.join, _CMP_LE_OQ);
+  // With margin, tolerance ≥ 0, k ≥ kp + m implies k ≥ kp ≥ kp − tolerance (rounding is monotonic).
+  if (!s.tolerance_implied) in_order &= _mm512_cmp_ps_mask(k, _mm512_sub_ps(kp, s.tol), _CMP_GE_OQ);
+  valid_bits = valid;
+  outlier_bits = outlier;
+  in_order_bits = in_order;
+}
+
 /// prepPortable for a row (stride ±1), 16 points at a time: the same float operations on the same operands
 /// (products with _mm512_mul_round_ps, which the compiler never fuses into an FMA). `line_key` and
 /// `line_depth` point at the row's point 0. A point's line neighbours come from the neighbouring blocks.
 template <bool kQuantize, bool kGuard>
-TRICAM_OCCLUSION_AVX512 __attribute__((noinline)) void prepAvx512(const float* line_key, const float* line_depth,
-                                                                  int dir, int i0, int cn, int n,
-                                                                  const PrepParams& q, float last_key, Chunk& c) {
-  constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
-  const __m512 sign = _mm512_set1_ps(q.sign), fp = _mm512_set1_ps(q.footprint), m = _mm512_set1_ps(q.m);
-  const __m512 tol = _mm512_set1_ps(q.tolerance), join = _mm512_set1_ps(q.join), keep = _mm512_set1_ps(q.keep);
-  const __m512 nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
-  __m512 pos = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)),
-                             _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-  __m512 prev_k = _mm512_set1_ps(last_key);  // lane 15: the key of the point before the block
-  unsigned prev_valid = finiteKey(last_key);   // … and whether it is valid
-  // Depth · keep of the previous and the current block (lane 15 of the previous one: the point before).
-  __m512 prev_dk = _mm512_setzero_ps(), cur_d = _mm512_setzero_ps(), cur_dk = _mm512_setzero_ps();
+TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const float* line_depth, int dir, int i0,
+                                               int cn, int n, const PrepParams& q, float last_key, Chunk& c) {
+  PrepState s;
+  s.sign = _mm512_set1_ps(q.sign);
+  s.fp = _mm512_set1_ps(q.footprint);
+  s.m = _mm512_set1_ps(q.m);
+  s.tol = _mm512_set1_ps(q.tolerance);
+  s.join = _mm512_set1_ps(q.join);
+  s.keep = _mm512_set1_ps(q.keep);
+  s.nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  s.sign_is_one = q.sign == 1.0f;
+  s.tolerance_implied = q.m >= 0.0f && q.tolerance >= 0.0f;
+  s.pos = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)),
+                        _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  s.prev_k = _mm512_set1_ps(last_key);
+  s.prev_valid = finiteKey(last_key);
+  s.prev_dk = s.cur_d = s.cur_dk = _mm512_setzero_ps();
   if (kGuard) {
-    if (i0 > 0) prev_dk = _mm512_mul_round_ps(_mm512_set1_ps(line_depth[(i0 - 1) * dir]), keep, kRound);
-    cur_d = loadPoints(line_depth, dir, i0, n - i0);
-    cur_dk = _mm512_mul_round_ps(cur_d, keep, kRound);
+    if (i0 > 0) s.prev_dk = _mm512_mul_round_ps(_mm512_set1_ps(line_depth[(i0 - 1) * dir]), s.keep, _MM_FROUND_CUR_DIRECTION);
+    s.cur_d = loadPoints(line_depth, dir, i0, n - i0);
+    s.cur_dk = _mm512_mul_round_ps(s.cur_d, s.keep, _MM_FROUND_CUR_DIRECTION);
   }
   const int nblocks = (cn + 15) / 16;
   for (int w = 0; w < kWords; ++w) {
     std::uint64_t valid_w = 0, outlier_w = 0, in_order_w = 0;
-    for (int b = 4 * w; b < std::min(4 * w + 4, nblocks); ++b) {
+#pragma GCC unroll 4
+    for (int t = 0; t < 4; ++t) {
+      const int b = 4 * w + t;
+      if (b >= nblocks) break;
       const int e = i0 + b * 16;  // line point of lane 0
-      const __mmask16 in_chunk = firstLanes(cn - b * 16);
-      const __m512 kv = loadPoints(line_key, dir, e, cn - b * 16);
-      const __m512 raw = _mm512_mul_round_ps(sign, kv, kRound);
-      const __mmask16 valid = finiteLanes(raw) & in_chunk;
-      __m512 k = raw;
-      if (kQuantize) {
-        const __m512 px = _mm512_roundscale_ps(_mm512_add_ps(kv, _mm512_set1_ps(0.5f)),
-                                               _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-        k = _mm512_mul_round_ps(sign, px, kRound);
-      }
-      k = _mm512_mask_blend_ps(valid, nan, k);
-      _mm512_store_ps(c.keys + b * 16, k);
-      _mm512_store_ps(c.pars + b * 16, _mm512_sub_ps(raw, _mm512_mul_round_ps(fp, pos, kRound)));
-      pos = _mm512_add_ps(pos, _mm512_set1_ps(16.0f));
-      __mmask16 outlier = 0;
-      if (kGuard) {
-        const __m512 next_d = loadPoints(line_depth, dir, e + 16, n - e - 16);
-        const __m512 next_dk = _mm512_mul_round_ps(next_d, keep, kRound);
-        // Not the row's first and last points (one neighbour only).
-        const __mmask16 inner = static_cast<__mmask16>(firstLanes(n - 1 - e) & (e == 0 ? 0xfffeu : 0xffffu));
-        outlier = _mm512_cmp_ps_mask(cur_d, shifted<15>(prev_dk, cur_dk), _CMP_LT_OQ) &
-                  _mm512_cmp_ps_mask(cur_d, shifted<1>(cur_dk, next_dk), _CMP_LT_OQ) & inner & in_chunk;
-        prev_dk = cur_dk;
-        cur_d = next_d;
-        cur_dk = next_dk;
-      }
-      const __m512 kp = shifted<15>(prev_k, k);  // the predecessors' keys
-      const __mmask16 kp_valid = static_cast<__mmask16>((valid << 1) | prev_valid);
-      prev_k = k;
-      prev_valid = valid >> 15;
-      const __mmask16 in_order = valid & kp_valid & static_cast<__mmask16>(~outlier) &
-                                 _mm512_cmp_ps_mask(k, _mm512_add_ps(kp, m), _CMP_NLT_UQ) &
-                                 _mm512_cmp_ps_mask(k, _mm512_sub_ps(kp, tol), _CMP_GE_OQ) &
-                                 _mm512_cmp_ps_mask(_mm512_sub_ps(k, kp), join, _CMP_LE_OQ);
-      const int shift = (b & 3) * 16;
-      valid_w |= std::uint64_t{valid} << shift;
-      outlier_w |= std::uint64_t{outlier} << shift;
-      in_order_w |= std::uint64_t{in_order} << shift;
+      unsigned v, o, r;
+      if (e > 0 && b * 16 + 16 <= cn && e + 32 <= n)
+        prepBlock<kQuantize, kGuard, true>(line_key, line_depth, dir, e, 16, n, s, c.keys + b * 16, c.pars + b * 16,
+                                           v, o, r);
+      else
+        prepBlock<kQuantize, kGuard, false>(line_key, line_depth, dir, e, cn - b * 16, n, s, c.keys + b * 16,
+                                            c.pars + b * 16, v, o, r);
+      valid_w |= std::uint64_t{v} << (16 * t);
+      outlier_w |= std::uint64_t{o} << (16 * t);
+      in_order_w |= std::uint64_t{r} << (16 * t);
     }
     c.valid[w] = valid_w;
     c.outlier[w] = outlier_w;
     c.in_order[w] = in_order_w;
   }
 }
+
+/// rangeMax with 16 lanes (aligned blocks, the lanes outside [a, b) masked off).
+TRICAM_OCCLUSION_AVX512 inline float rangeMaxAvx512(const float* pars, int a, int b) {
+  __m512 r = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
+  for (int x = a & ~15; x < b; x += 16) {
+    const __mmask16 lanes = static_cast<__mmask16>(firstLanes(b - x) & ~firstLanes(a - x));
+    r = _mm512_mask_max_ps(r, lanes, r, _mm512_load_ps(pars + x));
+  }
+  return _mm512_reduce_max_ps(r);
+}
+
+/// Bits x … x + 15 of a chunk's bit mask.
+inline unsigned bits16(const std::uint64_t* bits, int x) {
+  const int w = x >> 6, o = x & 63;
+  std::uint64_t b = bits[w] >> o;
+  if (o > 48 && w + 1 < kWords) b |= bits[w + 1] << (64 - o);
+  return static_cast<unsigned>(b & 0xffffu);
+}
+
+/// The rest of an occluded run, 16 points at a time: the first valid point at index ≥ x (or cn) that no
+/// segment (`cur` and old[0 … nold − 1]) hides, with the scan's tests (same float operations).
+TRICAM_OCCLUSION_AVX512 inline int hiddenRunAvx512(const Chunk& c, int x, int cn, const Segment& cur,
+                                                   const Segment* old, int nold, float m, float min_parallax) {
+  const __m512 min_par = _mm512_set1_ps(min_parallax);
+  auto hides = [&](const Segment& g, __m512 k, __m512 par) TRICAM_OCCLUSION_AVX512 {
+    const __mmask16 inside = _mm512_cmp_ps_mask(k, _mm512_set1_ps(g.lo - m), _CMP_GT_OQ) &
+                             _mm512_cmp_ps_mask(k, _mm512_set1_ps(g.hi + m), _CMP_LT_OQ);
+    return static_cast<__mmask16>(
+        inside & _mm512_cmp_ps_mask(_mm512_sub_ps(_mm512_set1_ps(g.offset), par), min_par, _CMP_GT_OQ));
+  };
+  for (; x < cn; x += 16) {
+    const __mmask16 lanes = firstLanes(kChunk - x);
+    const __m512 k = _mm512_maskz_loadu_ps(lanes, c.keys + x), par = _mm512_maskz_loadu_ps(lanes, c.pars + x);
+    unsigned hidden = hides(cur, k, par);
+    for (int s = 0; s < nold; ++s) hidden |= hides(old[s], k, par);
+    const unsigned seen = bits16(c.valid, x) & ~hidden;
+    if (seen != 0) return std::min(x + __builtin_ctz(seen), cn);
+  }
+  return cn;
+}
 #pragma GCC diagnostic pop
 #endif
 
-/// Far-end points of an occluded run of `run` points (kept out of line so that no caller compiled for a
-/// wider instruction set can contract α·run + 0.5 into an FMA).
-__attribute__((noinline)) int farEnd(int dilation, float alpha, int run) {
-  return dilation + static_cast<int>(std::floor(alpha * run + 0.5f));
+/// Far-end points of an occluded run of `run` points.
+inline int farEnd(int dilation, float alpha, int run) {
+  return dilation + static_cast<int>(std::floor(product(alpha, static_cast<float>(run)) + 0.5f));
 }
 
 template <bool kQuantize, int kStride, bool kAvx512>
-void improvedLineImpl(const float* key, float sign, const float* depth, std::uint8_t* status,
+__attribute__((always_inline)) inline void improvedLineImpl(const float* key, float sign, const float* depth, std::uint8_t* status,
                       std::ptrdiff_t start, std::ptrdiff_t stride_arg, int n, const OcclusionParams& p,
                       float footprint) {
-  struct Segment {
-    float lo, hi, offset;
-  };
   const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
   Segment old[kMaxSegments - 1];  // every segment but the newest, oldest first
   int nold = 0;
   float cur_lo = 0.0f, cur_hi = 0.0f, cur_off = 0.0f;  // the newest segment (once `top` is finite)
   float top = -std::numeric_limits<float>::infinity();  // ≥ every segment's hi
-  PrepParams q;
-  q.sign = sign;
-  q.footprint = footprint;
-  q.m = kQuantize ? 0.5f : p.margin * footprint;
-  q.tolerance = p.tolerance;
-  q.join = p.connect * footprint;
-  q.guard = p.outlier_guard > 0.0f && depth != nullptr;
-  q.keep = 1.0f - p.outlier_guard;
+  const PrepParams q = prepParams(p, sign, footprint, depth);
   const float m = q.m, join = q.join, tolerance = q.tolerance, min_parallax = p.min_parallax;
   float prev = 0.0f;
   bool connected = false;  // may the next visible point extend the newest segment?
@@ -392,9 +486,9 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
 #if TRICAM_OCCLUSION_X86
     if constexpr (kAvx512) {
       if (q.guard)
-        prepAvx512<kQuantize, true>(key + start, depth + start, static_cast<int>(stride), i0, cn, n, q, last_key, c);
+        prepAvx512<kQuantize, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
       else
-        prepAvx512<kQuantize, false>(key + start, nullptr, static_cast<int>(stride), i0, cn, n, q, last_key, c);
+        prepAvx512<kQuantize, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
     } else
 #endif
       prepPortable<kQuantize, kStride>(key + start + static_cast<std::ptrdiff_t>(i0) * stride,
@@ -416,10 +510,20 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
         markOccluded(st[j * stride]);
         ++run;
         connected = false;
+#if TRICAM_OCCLUSION_X86
+        if constexpr (kAvx512) {  // the run most likely goes on: test the following points 16 at a time
+          const int f = hiddenRunAvx512(c, j + 1, cn, Segment{cur_lo, cur_hi, cur_off}, old, nold, m, min_parallax);
+          for (int t = nextSet(c.valid, j + 1); t < f; t = nextSet(c.valid, t + 1)) {
+            markOccluded(st[t * stride]);
+            ++run;
+          }
+          j = f - 1;
+        }
+#endif
         continue;
       }
       if (run > 0) {
-        pending = farEnd(p.dilation, p.alpha, run);
+        pending = p.alpha == 0.0f ? p.dilation : farEnd(p.dilation, p.alpha, run);  // (floor(0.5) = 0)
         run = 0;
       }
       if (pending > 0) {
@@ -450,7 +554,12 @@ void improvedLineImpl(const float* key, float sign, const float* depth, std::uin
         const int e = std::min(nextClear(c.in_order, j + 1), cn);
         if (e > j + 1) {
           cur_hi = top = prev = c.keys[e - 1];
-          cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));
+#if TRICAM_OCCLUSION_X86
+          if constexpr (kAvx512)
+            cur_off = std::max(cur_off, rangeMaxAvx512(c.pars, j + 1, e));
+          else
+#endif
+            cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));
           j = e - 1;
         }
       }
@@ -481,13 +590,25 @@ int simdLevel() {
 #endif
 }
 
+#if TRICAM_OCCLUSION_X86
+/// The whole line compiled for AVX-512 (the scan inlined, so that its vector helpers are too).
+template <bool kQuantize, int kStride>
+TRICAM_OCCLUSION_AVX512 void improvedLineAvx512(const float* key, float sign, const float* depth,
+                                                std::uint8_t* status, std::ptrdiff_t start, int n,
+                                                const OcclusionParams& p, float footprint) {
+  improvedLineImpl<kQuantize, kStride, true>(key, sign, depth, status, start, kStride, n, p, footprint);
+}
+#endif
+
 template <bool kQuantize>
 void improvedLineQ(const float* key, float sign, const float* depth, std::uint8_t* status, std::ptrdiff_t start,
                    std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
   if (stride == 1 || stride == -1) {
 #if TRICAM_OCCLUSION_X86
-    if (simdLevel() >= 2)
-      return improvedLineImpl<kQuantize, 0, true>(key, sign, depth, status, start, stride, n, p, footprint);
+    if (simdLevel() >= 2) {
+      if (stride == 1) return improvedLineAvx512<kQuantize, 1>(key, sign, depth, status, start, n, p, footprint);
+      return improvedLineAvx512<kQuantize, -1>(key, sign, depth, status, start, n, p, footprint);
+    }
 #endif
     if (stride == 1) return improvedLineImpl<kQuantize, 1, false>(key, sign, depth, status, start, 1, n, p, footprint);
     return improvedLineImpl<kQuantize, -1, false>(key, sign, depth, status, start, -1, n, p, footprint);

@@ -129,11 +129,13 @@ struct Segment {
 
 /// What the pre-pass hands the scan for one chunk of a line (element j of the chunk is line point i0 + j).
 struct Chunk {
-  alignas(64) float keys[kChunk];  ///< NaN where the key is not finite
+  alignas(64) float key_buf[16 + kChunk];  ///< keys() = key_buf + 16 (portable pre-pass: keys()[−1] too)
   alignas(64) float pars[kChunk];  ///< parallax offset key − footprint · position (meaningful where valid)
   std::uint64_t valid[kWords];     ///< bit j: keys[j] is finite
   std::uint64_t outlier[kWords];   ///< bit j: isolated near outlier (only with the guard on)
   std::uint64_t in_order[kWords];  ///< bit j: valid, connected to and at least margin beyond its predecessor
+  float* keys() { return key_buf + 16; }  ///< the keys of the valid points (others: anything)
+  const float* keys() const { return key_buf + 16; }
 };
 
 /// The first set bit at index ≥ from, or kChunk if none.
@@ -211,66 +213,78 @@ inline PrepParams prepParams(const OcclusionParams& p, float sign, float footpri
   return q;
 }
 
-/// Flags (0 or 1) f[0 … 63] as the bits of a word.
-inline std::uint64_t packFlags(const std::uint8_t* f) {
-#if defined(__SSE2__)
-  std::uint64_t bits = 0;
-  for (int t = 0; t < 4; ++t) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f + 16 * t));
-    bits |= static_cast<std::uint64_t>(_mm_movemask_epi8(_mm_slli_epi16(v, 7))) << (16 * t);
-  }
-  return bits;
-#else
-  std::uint64_t bits = 0;
-  for (int t = 0; t < 64; ++t) bits |= std::uint64_t{f[t]} << t;
-  return bits;
-#endif
-}
-
 /// Portable pre-pass of the chunk starting at line point i0 (cn points of a line of n); `kp` points at line
 /// point i0 of `key`, `dp` at that of `depth`. `last_key` is the key of point i0 − 1 (NaN for the first chunk).
+/// The keys and the depths with their neighbours are gathered into contiguous buffers first (NaN where a
+/// point has no neighbour, which makes the outlier comparisons false), the bits are then computed 4 at a time.
 template <bool kQuantize, int kStride>
 void prepPortable(const float* kp, const float* dp, std::ptrdiff_t stride_arg, int i0, int cn, int n,
                   const PrepParams& q, float last_key, Chunk& c) {
   const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
   constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-  const int cn64 = (cn + 63) & ~63;  // flags are packed 64 at a time; those beyond cn are 0
-  alignas(64) std::uint8_t valid[kChunk];
-  alignas(64) std::uint8_t outlier[kChunk];
-  alignas(64) std::uint8_t in_order[kChunk];
+  const int cn4 = (cn + 3) & ~3;
+  float* const keys = c.keys();
+  alignas(16) float around[kChunk + 8];  // around[j + 1] = depth of point j
+  keys[-1] = last_key;
   for (int j = 0; j < cn; ++j) {
     const float kv = kp[j * stride];
     const float raw = q.sign * kv;
     // Pixel ownership: compare the colour pixels the points land in rather than their exact positions.
     const float k = kQuantize ? q.sign * std::floor(kv + 0.5f) : raw;
-    c.keys[j] = finiteKey(raw) ? k : nan;
+    keys[j] = finiteKey(raw) ? k : nan;
     c.pars[j] = raw - q.footprint * static_cast<float>(i0 + j);
   }
-  for (int j = 0; j < cn64; ++j) outlier[j] = 0;
+  for (int j = cn; j < cn4; ++j) keys[j] = nan;
   if (q.guard) {
-    // A point nearer than both line neighbours by more than the guard fraction is an isolated outlier; NaN
-    // neighbours make both comparisons false. The line's first and last points have one neighbour only.
-    const int j0 = i0 == 0 ? 1 : 0;
-    const int j1 = i0 + cn == n ? cn - 1 : cn;
-    for (int j = j0; j < j1; ++j) {
-      const float d = dp[j * stride];
-      outlier[j] = (d < dp[(j - 1) * stride] * q.keep) & (d < dp[(j + 1) * stride] * q.keep);
-    }
+    // A point nearer than both line neighbours by more than the guard fraction is an isolated outlier.
+    for (int j = 0; j < cn; ++j) around[j + 1] = dp[j * stride];
+    around[0] = i0 > 0 ? dp[-stride] : nan;
+    around[cn + 1] = i0 + cn < n ? dp[cn * stride] : nan;
+    for (int j = cn + 2; j < cn4 + 2; ++j) around[j] = nan;
   }
-  auto inOrder = [&](float k, float kprev) {
-    return finiteKey(k) & finiteKey(kprev) & !(k < kprev + q.m) & (k >= kprev - q.tolerance) &
-           (k - kprev <= q.join);
-  };
-  in_order[0] = inOrder(c.keys[0], last_key) & !outlier[0];
-  for (int j = 1; j < cn; ++j) in_order[j] = inOrder(c.keys[j], c.keys[j - 1]) & !outlier[j];
-  for (int j = 0; j < cn; ++j) valid[j] = finiteKey(c.keys[j]);  // (a valid key is finite when quantized too)
-  for (int j = cn; j < cn64; ++j) valid[j] = in_order[j] = 0;
+#if defined(__SSE2__)
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 fmax = _mm_set1_ps(std::numeric_limits<float>::max());
+  const __m128 m = _mm_set1_ps(q.m), tol = _mm_set1_ps(q.tolerance), join = _mm_set1_ps(q.join);
+  const __m128 keep = _mm_set1_ps(q.keep);
   for (int w = 0; w < kWords; ++w) {
-    const bool used = 64 * w < cn;
-    c.valid[w] = used ? packFlags(valid + 64 * w) : 0;
-    c.outlier[w] = used && q.guard ? packFlags(outlier + 64 * w) : 0;
-    c.in_order[w] = used ? packFlags(in_order + 64 * w) : 0;
+    std::uint64_t valid_w = 0, outlier_w = 0, in_order_w = 0;
+    for (int j = 64 * w; j < std::min(64 * w + 64, cn4); j += 4) {
+      const __m128 k = _mm_loadu_ps(keys + j), kprev = _mm_loadu_ps(keys + j - 1);
+      const __m128 valid = _mm_cmple_ps(_mm_and_ps(k, abs_mask), fmax);
+      __m128 in_order = _mm_and_ps(valid, _mm_cmple_ps(_mm_and_ps(kprev, abs_mask), fmax));
+      in_order = _mm_and_ps(in_order, _mm_cmpnlt_ps(k, _mm_add_ps(kprev, m)));
+      in_order = _mm_and_ps(in_order, _mm_cmpge_ps(k, _mm_sub_ps(kprev, tol)));
+      in_order = _mm_and_ps(in_order, _mm_cmple_ps(_mm_sub_ps(k, kprev), join));
+      const unsigned valid_bits = static_cast<unsigned>(_mm_movemask_ps(valid));
+      unsigned outlier = 0;
+      if (q.guard) {
+        const __m128 d = _mm_loadu_ps(around + j + 1);
+        outlier = valid_bits & static_cast<unsigned>(_mm_movemask_ps(
+                                   _mm_and_ps(_mm_cmplt_ps(d, _mm_mul_ps(_mm_loadu_ps(around + j), keep)),
+                                              _mm_cmplt_ps(d, _mm_mul_ps(_mm_loadu_ps(around + j + 2), keep)))));
+      }
+      const int shift = j & 63;
+      valid_w |= std::uint64_t{valid_bits} << shift;
+      outlier_w |= std::uint64_t{outlier} << shift;
+      in_order_w |= std::uint64_t{static_cast<unsigned>(_mm_movemask_ps(in_order)) & ~outlier} << shift;
+    }
+    c.valid[w] = valid_w;
+    c.outlier[w] = outlier_w;
+    c.in_order[w] = in_order_w;
   }
+#else
+  for (int w = 0; w < kWords; ++w) c.valid[w] = c.outlier[w] = c.in_order[w] = 0;
+  for (int j = 0; j < cn; ++j) {
+    const float k = keys[j], kprev = keys[j - 1];
+    const bool outlier = q.guard && around[j + 1] < around[j] * q.keep && around[j + 1] < around[j + 2] * q.keep;
+    const bool in_order = finiteKey(k) && finiteKey(kprev) && !(k < kprev + q.m) && k >= kprev - q.tolerance &&
+                          k - kprev <= q.join && !outlier;
+    c.valid[j >> 6] |= std::uint64_t{finiteKey(k)} << (j & 63);
+    c.outlier[j >> 6] |= std::uint64_t{outlier} << (j & 63);
+    c.in_order[j >> 6] |= std::uint64_t{in_order} << (j & 63);
+  }
+#endif
 }
 
 #if TRICAM_OCCLUSION_X86
@@ -309,8 +323,8 @@ TRICAM_OCCLUSION_AVX512 inline __m512 shifted(__m512 lo, __m512 hi) {
 
 /// The pre-pass's constants and what it carries from one block of 16 points to the next.
 struct PrepState {
-  __m512 sign, fp, m, tol, join, keep, nan;
-  bool sign_is_one, tolerance_implied;
+  __m512 sign, fp, m, tol, join, keep;
+  bool sign_is_one;
   __m512 pos;                   // the block's line positions, as floats
   __m512 prev_k;                // lane 15: the key of the point before the block
   unsigned prev_valid;          // … and whether it is valid
@@ -319,7 +333,7 @@ struct PrepState {
 
 /// One block of prepAvx512: points e … e + 15 of the row, `count` of them in the chunk. kFull: all 16 are
 /// in the chunk, have both row neighbours, and the next block lies in the row (no lane masks needed).
-template <bool kQuantize, bool kGuard, bool kFull>
+template <bool kQuantize, bool kGuard, bool kTolerance, bool kFull>
 TRICAM_OCCLUSION_AVX512 __attribute__((always_inline)) inline void prepBlock(
     const float* line_key, const float* line_depth, int dir, int e, int count, int n, PrepState& s, float* keys,
     float* pars, unsigned& valid_bits, unsigned& outlier_bits, unsigned& in_order_bits) {
@@ -335,8 +349,7 @@ TRICAM_OCCLUSION_AVX512 __attribute__((always_inline)) inline void prepBlock(
                                            _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
     k = _mm512_mul_round_ps(s.sign, px, kRound);
   }
-  k = _mm512_mask_blend_ps(valid, s.nan, k);
-  _mm512_store_ps(keys, k);
+  _mm512_store_ps(keys, k);  // (the scan reads valid points' keys only)
   _mm512_store_ps(pars, _mm512_sub_ps(raw, _mm512_mul_round_ps(s.fp, s.pos, kRound)));
   s.pos = _mm512_add_ps(s.pos, _mm512_set1_ps(16.0f));
   __mmask16 outlier = 0;
@@ -359,8 +372,7 @@ TRICAM_OCCLUSION_AVX512 __attribute__((always_inline)) inline void prepBlock(
   __mmask16 in_order = valid & kp_valid & static_cast<__mmask16>(~outlier) &
                        _mm512_cmp_ps_mask(k, _mm512_add_ps(kp, s.m), _CMP_NLT_UQ) &
                        _mm512_cmp_ps_mask(_mm512_sub_ps(k, kp), s.join, _CMP_LE_OQ);
-  // With margin, tolerance ≥ 0, k ≥ kp + m implies k ≥ kp ≥ kp − tolerance (rounding is monotonic).
-  if (!s.tolerance_implied) in_order &= _mm512_cmp_ps_mask(k, _mm512_sub_ps(kp, s.tol), _CMP_GE_OQ);
+  if (kTolerance) in_order &= _mm512_cmp_ps_mask(k, _mm512_sub_ps(kp, s.tol), _CMP_GE_OQ);
   valid_bits = valid;
   outlier_bits = outlier;
   in_order_bits = in_order;
@@ -369,7 +381,9 @@ TRICAM_OCCLUSION_AVX512 __attribute__((always_inline)) inline void prepBlock(
 /// prepPortable for a row (stride ±1), 16 points at a time: the same float operations on the same operands
 /// (products with _mm512_mul_round_ps, which the compiler never fuses into an FMA). `line_key` and
 /// `line_depth` point at the row's point 0. A point's line neighbours come from the neighbouring blocks.
-template <bool kQuantize, bool kGuard>
+/// kTolerance: test k ≥ kp − tolerance; not needed when margin, tolerance ≥ 0, as k ≥ kp + margin then implies
+/// k ≥ kp ≥ kp − tolerance (rounding is monotonic).
+template <bool kQuantize, bool kGuard, bool kTolerance>
 TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const float* line_depth, int dir, int i0,
                                                int cn, int n, const PrepParams& q, float last_key, Chunk& c) {
   PrepState s;
@@ -379,9 +393,7 @@ TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const floa
   s.tol = _mm512_set1_ps(q.tolerance);
   s.join = _mm512_set1_ps(q.join);
   s.keep = _mm512_set1_ps(q.keep);
-  s.nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
   s.sign_is_one = q.sign == 1.0f;
-  s.tolerance_implied = q.m >= 0.0f && q.tolerance >= 0.0f;
   s.pos = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)),
                         _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
   s.prev_k = _mm512_set1_ps(last_key);
@@ -402,10 +414,10 @@ TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const floa
       const int e = i0 + b * 16;  // line point of lane 0
       unsigned v, o, r;
       if (e > 0 && b * 16 + 16 <= cn && e + 32 <= n)
-        prepBlock<kQuantize, kGuard, true>(line_key, line_depth, dir, e, 16, n, s, c.keys + b * 16, c.pars + b * 16,
+        prepBlock<kQuantize, kGuard, kTolerance, true>(line_key, line_depth, dir, e, 16, n, s, c.keys() + b * 16, c.pars + b * 16,
                                            v, o, r);
       else
-        prepBlock<kQuantize, kGuard, false>(line_key, line_depth, dir, e, cn - b * 16, n, s, c.keys + b * 16,
+        prepBlock<kQuantize, kGuard, kTolerance, false>(line_key, line_depth, dir, e, cn - b * 16, n, s, c.keys() + b * 16,
                                             c.pars + b * 16, v, o, r);
       valid_w |= std::uint64_t{v} << (16 * t);
       outlier_w |= std::uint64_t{o} << (16 * t);
@@ -419,11 +431,15 @@ TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const floa
 
 /// rangeMax with 16 lanes (aligned blocks, the lanes outside [a, b) masked off).
 TRICAM_OCCLUSION_AVX512 inline float rangeMaxAvx512(const float* pars, int a, int b) {
+  const int last = (b - 1) & ~15;
   __m512 r = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
-  for (int x = a & ~15; x < b; x += 16) {
-    const __mmask16 lanes = static_cast<__mmask16>(firstLanes(b - x) & ~firstLanes(a - x));
+  __mmask16 lanes = static_cast<__mmask16>(0xffffu << (a & 15));
+  for (int x = a & ~15; x < last; x += 16) {
     r = _mm512_mask_max_ps(r, lanes, r, _mm512_load_ps(pars + x));
+    lanes = 0xffff;
   }
+  lanes &= static_cast<__mmask16>(0xffffu >> (15 - ((b - 1) & 15)));
+  r = _mm512_mask_max_ps(r, lanes, r, _mm512_load_ps(pars + last));
   return _mm512_reduce_max_ps(r);
 }
 
@@ -448,7 +464,7 @@ TRICAM_OCCLUSION_AVX512 inline int hiddenRunAvx512(const Chunk& c, int x, int cn
   };
   for (; x < cn; x += 16) {
     const __mmask16 lanes = firstLanes(kChunk - x);
-    const __m512 k = _mm512_maskz_loadu_ps(lanes, c.keys + x), par = _mm512_maskz_loadu_ps(lanes, c.pars + x);
+    const __m512 k = _mm512_maskz_loadu_ps(lanes, c.keys() + x), par = _mm512_maskz_loadu_ps(lanes, c.pars + x);
     unsigned hidden = hides(cur, k, par);
     for (int s = 0; s < nold; ++s) hidden |= hides(old[s], k, par);
     const unsigned seen = bits16(c.valid, x) & ~hidden;
@@ -485,10 +501,15 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
     const int cn = std::min(kChunk, n - i0);
 #if TRICAM_OCCLUSION_X86
     if constexpr (kAvx512) {
-      if (q.guard)
-        prepAvx512<kQuantize, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
+      const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
+      if (q.guard && !tolerance)
+        prepAvx512<kQuantize, true, false>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
+      else if (q.guard)
+        prepAvx512<kQuantize, true, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
+      else if (!tolerance)
+        prepAvx512<kQuantize, false, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
       else
-        prepAvx512<kQuantize, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
+        prepAvx512<kQuantize, false, true>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
     } else
 #endif
       prepPortable<kQuantize, kStride>(key + start + static_cast<std::ptrdiff_t>(i0) * stride,
@@ -496,7 +517,7 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
                                        stride, i0, cn, n, q, last_key, c);
     std::uint8_t* const st = status + start + static_cast<std::ptrdiff_t>(i0) * stride;
     for (int j = nextSet(c.valid, 0); j < cn; j = nextSet(c.valid, j + 1)) {
-      const float k = c.keys[j];
+      const float k = c.keys()[j];
       const float par = c.pars[j];
       bool hidden = false;
       if (k < top + m) {  // a finite top means the newest segment exists
@@ -553,7 +574,7 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
       if (pending == 0 && top == k) {  // in-order stretch j + 1 … e − 1 (see above)
         const int e = std::min(nextClear(c.in_order, j + 1), cn);
         if (e > j + 1) {
-          cur_hi = top = prev = c.keys[e - 1];
+          cur_hi = top = prev = c.keys()[e - 1];
 #if TRICAM_OCCLUSION_X86
           if constexpr (kAvx512)
             cur_off = std::max(cur_off, rangeMaxAvx512(c.pars, j + 1, e));
@@ -564,7 +585,7 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
         }
       }
     }
-    last_key = c.keys[cn - 1];
+    last_key = testBit(c.valid, cn - 1) ? c.keys()[cn - 1] : std::numeric_limits<float>::quiet_NaN();
   }
 }
 

@@ -293,7 +293,7 @@ void prepPortable(const float* kp, const float* dp, std::ptrdiff_t stride_arg, i
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #define TRICAM_OCCLUSION_AVX512 \
-  __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq,prefer-vector-width=512")))
+  __attribute__((target("avx2,popcnt,avx512f,avx512vl,avx512bw,avx512dq,prefer-vector-width=512")))
 
 /// The first `count` lanes (clamped to 0 … 16).
 inline __mmask16 firstLanes(int count) {
@@ -472,6 +472,26 @@ TRICAM_OCCLUSION_AVX512 inline int hiddenRunAvx512(const Chunk& c, int x, int cn
   }
   return cn;
 }
+/// Marks the valid points of chunk indices [from, to) occluded (where visible), 16 at a time; returns their
+/// number. `st` is chunk point 0's status, `dir` = ±1 the step in memory.
+TRICAM_OCCLUSION_AVX512 inline int markRunAvx512(std::uint8_t* st, int dir, const Chunk& c, int from, int to) {
+  int count = 0;
+  for (int x = from; x < to; x += 16) {
+    const unsigned points = bits16(c.valid, x) & (to - x >= 16 ? 0xffffu : (1u << (to - x)) - 1u);
+    count += __builtin_popcount(points);
+    __mmask16 lanes = static_cast<__mmask16>(points);
+    std::uint8_t* at = st + x;
+    if (dir < 0) {  // memory lane L holds point x + 15 − L: reverse the mask
+      const __m128i reverse = _mm_setr_epi8(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      lanes = _mm_movepi8_mask(_mm_shuffle_epi8(_mm_movm_epi8(lanes), reverse));
+      at = st - x - 15;
+    }
+    const __m128i s = _mm_maskz_loadu_epi8(lanes, at);
+    const __mmask16 visible = _mm_mask_cmpeq_epi8_mask(lanes, s, _mm_set1_epi8(static_cast<char>(kVisible)));
+    _mm_mask_storeu_epi8(at, visible, _mm_set1_epi8(static_cast<char>(kOccluded)));
+  }
+  return count;
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -480,116 +500,147 @@ inline int farEnd(int dilation, float alpha, int run) {
   return dilation + static_cast<int>(std::floor(product(alpha, static_cast<float>(run)) + 0.5f));
 }
 
+/// Pre-pass of the chunk of cn points starting at line point i0 (line: `start`, `stride`, n points).
 template <bool kQuantize, int kStride, bool kAvx512>
-__attribute__((always_inline)) inline void improvedLineImpl(const float* key, float sign, const float* depth, std::uint8_t* status,
-                      std::ptrdiff_t start, std::ptrdiff_t stride_arg, int n, const OcclusionParams& p,
-                      float footprint) {
-  const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
+__attribute__((always_inline)) inline void prepChunk(const float* key, const float* depth, std::ptrdiff_t start,
+                                                     std::ptrdiff_t stride, int i0, int cn, int n,
+                                                     const PrepParams& q, float last_key, Chunk& c) {
+#if TRICAM_OCCLUSION_X86
+  if constexpr (kAvx512) {
+    const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
+    if (q.guard && !tolerance)
+      prepAvx512<kQuantize, true, false>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
+    else if (q.guard)
+      prepAvx512<kQuantize, true, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
+    else if (!tolerance)
+      prepAvx512<kQuantize, false, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
+    else
+      prepAvx512<kQuantize, false, true>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
+    return;
+  }
+#endif
+  prepPortable<kQuantize, kStride>(key + start + static_cast<std::ptrdiff_t>(i0) * stride,
+                                   depth ? depth + start + static_cast<std::ptrdiff_t>(i0) * stride : nullptr, stride,
+                                   i0, cn, n, q, last_key, c);
+}
+
+/// What the scan carries along a line (from one chunk to the next).
+struct ScanState {
   Segment old[kMaxSegments - 1];  // every segment but the newest, oldest first
   int nold = 0;
   float cur_lo = 0.0f, cur_hi = 0.0f, cur_off = 0.0f;  // the newest segment (once `top` is finite)
   float top = -std::numeric_limits<float>::infinity();  // ≥ every segment's hi
-  const PrepParams q = prepParams(p, sign, footprint, depth);
-  const float m = q.m, join = q.join, tolerance = q.tolerance, min_parallax = p.min_parallax;
   float prev = 0.0f;
   bool connected = false;  // may the next visible point extend the newest segment?
   int run = 0;             // points in the current occluded run
   int pending = 0;         // far-end points still to mark
+};
+
+/// The sequential scan over one chunk (cn points; `st` is the status of its point 0).
+template <int kStride, bool kAvx512>
+__attribute__((always_inline)) inline void scanChunk(ScanState& s, const Chunk& c, std::uint8_t* st,
+                                                     std::ptrdiff_t stride_arg, int cn, const PrepParams& q,
+                                                     const OcclusionParams& p) {
+  const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
+  const float m = q.m, join = q.join, tolerance = q.tolerance, min_parallax = p.min_parallax;
+  float cur_lo = s.cur_lo, cur_hi = s.cur_hi, cur_off = s.cur_off, top = s.top, prev = s.prev;
+  bool connected = s.connected;
+  int run = s.run, pending = s.pending, nold = s.nold;
+  Segment* const old = s.old;
+  for (int j = nextSet(c.valid, 0); j < cn; j = nextSet(c.valid, j + 1)) {
+    const float k = c.keys()[j];
+    const float par = c.pars[j];
+    bool hidden = false;
+    if (k < top + m) {  // a finite top means the newest segment exists
+      hidden = k > cur_lo - m && k < cur_hi + m && cur_off - par > min_parallax;
+      for (int g = nold - 1; g >= 0 && !hidden; --g)
+        hidden = k > old[g].lo - m && k < old[g].hi + m && old[g].offset - par > min_parallax;
+    }
+    if (hidden) {
+      markOccluded(st[j * stride]);
+      ++run;
+      connected = false;
+#if TRICAM_OCCLUSION_X86
+      if constexpr (kAvx512) {  // the run most likely goes on: test the following points 16 at a time
+        const int f = hiddenRunAvx512(c, j + 1, cn, Segment{cur_lo, cur_hi, cur_off}, old, nold, m, min_parallax);
+        run += markRunAvx512(st, kStride, c, j + 1, f);
+        j = f - 1;
+      }
+#endif
+      continue;
+    }
+    if (run > 0) {
+      pending = p.alpha == 0.0f ? p.dilation : farEnd(p.dilation, p.alpha, run);  // (floor(0.5) = 0)
+      run = 0;
+    }
+    if (pending > 0) {
+      markOccluded(st[j * stride]);
+      --pending;
+    }
+    if (testBit(c.outlier, j)) continue;
+    if (connected && k >= prev - tolerance && k - prev <= join) {
+      cur_lo = std::min(cur_lo, k);
+      cur_hi = std::max(cur_hi, k);
+      top = std::max(top, cur_hi);
+      cur_off = std::max(cur_off, par);
+    } else {
+      if (top > -std::numeric_limits<float>::infinity()) {  // the newest segment becomes an old one
+        if (nold == kMaxSegments - 1) {                      // forget the oldest surface piece
+          std::copy(old + 1, old + nold, old);
+          --nold;
+        }
+        old[nold++] = {cur_lo, cur_hi, cur_off};
+      }
+      cur_lo = cur_hi = k;
+      cur_off = par;
+      top = std::max(top, k);
+    }
+    prev = k;
+    connected = true;
+    if (pending == 0 && top == k) {  // in-order stretch j + 1 … e − 1 (see above)
+      const int e = std::min(nextClear(c.in_order, j + 1), cn);
+      if (e > j + 1) {
+        cur_hi = top = prev = c.keys()[e - 1];
+#if TRICAM_OCCLUSION_X86
+        if constexpr (kAvx512)
+          cur_off = std::max(cur_off, rangeMaxAvx512(c.pars, j + 1, e));
+        else
+#endif
+          cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));
+        j = e - 1;
+      }
+    }
+  }
+  s.cur_lo = cur_lo;
+  s.cur_hi = cur_hi;
+  s.cur_off = cur_off;
+  s.top = top;
+  s.prev = prev;
+  s.connected = connected;
+  s.run = run;
+  s.pending = pending;
+  s.nold = nold;
+}
+
+template <bool kQuantize, int kStride, bool kAvx512>
+__attribute__((always_inline)) inline void improvedLineImpl(const float* key, float sign, const float* depth,
+                                                            std::uint8_t* status, std::ptrdiff_t start,
+                                                            std::ptrdiff_t stride_arg, int n,
+                                                            const OcclusionParams& p, float footprint) {
+  const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
+  const PrepParams q = prepParams(p, sign, footprint, depth);
+  ScanState s;
   Chunk c;
   float last_key = std::numeric_limits<float>::quiet_NaN();  // the line's first point has no predecessor
   for (int i0 = 0; i0 < n; i0 += kChunk) {
     const int cn = std::min(kChunk, n - i0);
-#if TRICAM_OCCLUSION_X86
-    if constexpr (kAvx512) {
-      const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
-      if (q.guard && !tolerance)
-        prepAvx512<kQuantize, true, false>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-      else if (q.guard)
-        prepAvx512<kQuantize, true, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-      else if (!tolerance)
-        prepAvx512<kQuantize, false, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
-      else
-        prepAvx512<kQuantize, false, true>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
-    } else
-#endif
-      prepPortable<kQuantize, kStride>(key + start + static_cast<std::ptrdiff_t>(i0) * stride,
-                                       depth ? depth + start + static_cast<std::ptrdiff_t>(i0) * stride : nullptr,
-                                       stride, i0, cn, n, q, last_key, c);
-    std::uint8_t* const st = status + start + static_cast<std::ptrdiff_t>(i0) * stride;
-    for (int j = nextSet(c.valid, 0); j < cn; j = nextSet(c.valid, j + 1)) {
-      const float k = c.keys()[j];
-      const float par = c.pars[j];
-      bool hidden = false;
-      if (k < top + m) {  // a finite top means the newest segment exists
-        hidden = k > cur_lo - m && k < cur_hi + m && cur_off - par > min_parallax;
-        for (int s = nold - 1; s >= 0 && !hidden; --s) {
-          const Segment& g = old[s];
-          hidden = k > g.lo - m && k < g.hi + m && g.offset - par > min_parallax;
-        }
-      }
-      if (hidden) {
-        markOccluded(st[j * stride]);
-        ++run;
-        connected = false;
-#if TRICAM_OCCLUSION_X86
-        if constexpr (kAvx512) {  // the run most likely goes on: test the following points 16 at a time
-          const int f = hiddenRunAvx512(c, j + 1, cn, Segment{cur_lo, cur_hi, cur_off}, old, nold, m, min_parallax);
-          for (int t = nextSet(c.valid, j + 1); t < f; t = nextSet(c.valid, t + 1)) {
-            markOccluded(st[t * stride]);
-            ++run;
-          }
-          j = f - 1;
-        }
-#endif
-        continue;
-      }
-      if (run > 0) {
-        pending = p.alpha == 0.0f ? p.dilation : farEnd(p.dilation, p.alpha, run);  // (floor(0.5) = 0)
-        run = 0;
-      }
-      if (pending > 0) {
-        markOccluded(st[j * stride]);
-        --pending;
-      }
-      if (testBit(c.outlier, j)) continue;
-      if (connected && k >= prev - tolerance && k - prev <= join) {
-        cur_lo = std::min(cur_lo, k);
-        cur_hi = std::max(cur_hi, k);
-        top = std::max(top, cur_hi);
-        cur_off = std::max(cur_off, par);
-      } else {
-        if (top > -std::numeric_limits<float>::infinity()) {  // the newest segment becomes an old one
-          if (nold == kMaxSegments - 1) {                      // forget the oldest surface piece
-            std::copy(old + 1, old + nold, old);
-            --nold;
-          }
-          old[nold++] = {cur_lo, cur_hi, cur_off};
-        }
-        cur_lo = cur_hi = k;
-        cur_off = par;
-        top = std::max(top, k);
-      }
-      prev = k;
-      connected = true;
-      if (pending == 0 && top == k) {  // in-order stretch j + 1 … e − 1 (see above)
-        const int e = std::min(nextClear(c.in_order, j + 1), cn);
-        if (e > j + 1) {
-          cur_hi = top = prev = c.keys()[e - 1];
-#if TRICAM_OCCLUSION_X86
-          if constexpr (kAvx512)
-            cur_off = std::max(cur_off, rangeMaxAvx512(c.pars, j + 1, e));
-          else
-#endif
-            cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));
-          j = e - 1;
-        }
-      }
-    }
+    prepChunk<kQuantize, kStride, kAvx512>(key, depth, start, stride, i0, cn, n, q, last_key, c);
+    scanChunk<kStride, kAvx512>(s, c, status + start + static_cast<std::ptrdiff_t>(i0) * stride, stride, cn, q, p);
     last_key = testBit(c.valid, cn - 1) ? c.keys()[cn - 1] : std::numeric_limits<float>::quiet_NaN();
   }
 }
 
-/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ); TRICAM_SIMD=sse2|avx2 caps it (the project's
+/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ; and POPCNT); TRICAM_SIMD=sse2|avx2 caps it (the project's
 /// convention, see grabber/src/bilinear_impl.h). Evaluated once.
 int simdLevel() {
 #if TRICAM_OCCLUSION_X86
@@ -597,7 +648,7 @@ int simdLevel() {
     int l = 0;
     if (__builtin_cpu_supports("avx2")) l = 1;
     if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq"))
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("popcnt"))
       l = 2;
     if (const char* cap = std::getenv("TRICAM_SIMD")) {
       if (std::strcmp(cap, "sse2") == 0) l = 0;
@@ -618,6 +669,35 @@ TRICAM_OCCLUSION_AVX512 void improvedLineAvx512(const float* key, float sign, co
                                                 std::uint8_t* status, std::ptrdiff_t start, int n,
                                                 const OcclusionParams& p, float footprint) {
   improvedLineImpl<kQuantize, kStride, true>(key, sign, depth, status, start, kStride, n, p, footprint);
+}
+
+/// Every row of a width × height grid, scanned in direction kStride (one call for the grid: no dispatch and
+/// no call per row).
+template <bool kQuantize, int kStride>
+TRICAM_OCCLUSION_AVX512 void improvedRowsAvx512(const float* key, float sign, const float* depth,
+                                                std::uint8_t* status, int width, int height,
+                                                const OcclusionParams& p, float footprint) {
+  auto start = [&](int r) {
+    const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * width;
+    return kStride > 0 ? row : row + width - 1;
+  };
+  if (width > kChunk) {
+    for (int r = 0; r < height; ++r)
+      improvedLineImpl<kQuantize, kStride, true>(key, sign, depth, status, start(r), kStride, width, p, footprint);
+    return;
+  }
+  // One chunk per row: the next row's pre-pass (vector work, independent of the scan) is issued before this
+  // row's scan (branchy scalar work), so that the processor overlaps them.
+  const PrepParams q = prepParams(p, sign, footprint, depth);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Chunk c[2];
+  if (height > 0) prepChunk<kQuantize, kStride, true>(key, depth, start(0), kStride, 0, width, width, q, nan, c[0]);
+  for (int r = 0; r < height; ++r) {
+    if (r + 1 < height)
+      prepChunk<kQuantize, kStride, true>(key, depth, start(r + 1), kStride, 0, width, width, q, nan, c[(r + 1) & 1]);
+    ScanState s;
+    scanChunk<kStride, true>(s, c[r & 1], status + start(r), kStride, width, q, p);
+  }
 }
 #endif
 
@@ -658,6 +738,16 @@ void detectOcclusionLine(const float* key, float sign, const float* depth, std::
 void detectOcclusionScan(const float* u, const float* v, const float* depth, std::uint8_t* status, int width,
                          int height, const ScanPlan& plan, const OcclusionParams& p, float footprint) {
   const float sign = plan.reverse ? -1.0f : 1.0f;
+#if TRICAM_OCCLUSION_X86
+  if (plan.along_rows && p.method == OcclusionMethod::kImproved && simdLevel() >= 2) {
+    if (p.quantize) {
+      if (plan.reverse) return improvedRowsAvx512<true, -1>(u, sign, depth, status, width, height, p, footprint);
+      return improvedRowsAvx512<true, 1>(u, sign, depth, status, width, height, p, footprint);
+    }
+    if (plan.reverse) return improvedRowsAvx512<false, -1>(u, sign, depth, status, width, height, p, footprint);
+    return improvedRowsAvx512<false, 1>(u, sign, depth, status, width, height, p, footprint);
+  }
+#endif
   if (plan.along_rows) {
     for (int r = 0; r < height; ++r) {
       const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * width;

@@ -94,28 +94,39 @@ void paperLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_
 // near outliers are not used as occluders; each occluded run is widened at its far end by
 // `dilation + round(α·k)` points.
 //
-// Implementation notes (the results are those of the straightforward formulation, bit for bit):
+// Implementation notes (the results are those of the straightforward formulation, bit for bit; the test
+// ImprovedOcclusion.MatchesReferenceImplementation keeps that formulation verbatim):
 // - The line is processed in chunks of kChunk points. A branch-free pre-pass per chunk computes every
-//   point's key (NaN for invalid points) and parallax offset, and three bit masks, one bit per point:
-//   `valid` (finite key), `outlier` (the guard's isolated near points) and `in order` (see below). It has an
-//   AVX-512 version for rows (stride ±1; a reversed row is loaded forwards and its lanes permuted) and a
-//   portable one for any stride; both compute the same float operations on the same operands (multiplies
-//   are never contracted into FMA), so their outputs are identical. The sequential scan then only reads them.
-// - The scan visits valid points only (next set bit of `valid`, by ctz). The newest segment, which nearly
-//   every visible point extends, lives in registers (cur_*); only older ones are in the array.
+//   point's key and parallax offset into buffers, and three bit masks, one bit per point: `valid` (finite
+//   key), `outlier` (the guard's isolated near points) and `in order` (see below). The sequential scan only
+//   reads them. It visits valid points only (next set bit of `valid`, by ctz); the newest segment, which
+//   nearly every visible point extends, lives in registers (cur_*), older ones in the array.
 // - Stretches of in-order points are skipped in one step: when a point leaves the scan with nothing pending
 //   and the newest segment's end equal to both `top` and `prev` (it extended or started the newest segment
 //   and is the furthest key so far), a following point whose key is valid, at or beyond prev + margin
 //   (so the fast path says "not hidden"), connected to prev (within tolerance and `connect`) and not an
 //   outlier would only extend the newest segment: hi = top = prev = its key, offset = max(offset, its
 //   parallax), lo unchanged (its key is above prev ≥ lo). Whether a point is "in order" depends only on the
-//   point and its predecessor, so the pre-pass flags it; the scan finds the end of the stretch as the next
-//   clear bit of `in order` and takes the stretch's last key and the maximum of its parallax offsets (a
-//   vector maximum; the values are finite, so only the sign of a zero could depend on the order, and no
-//   comparison sees that).
+//   point and its predecessor, so the pre-pass flags it; the scan finds the stretch's end as the next clear
+//   bit of `in order` and takes the stretch's last key and the maximum of its parallax offsets (a vector
+//   maximum: the values are finite, so only the sign of a zero could depend on the order, and no comparison
+//   sees that). In practice a line is a handful of such steps plus its occlusion edges.
 // - "hidden" is an OR over the segments, so the order in which they are tested does not matter; `top` is
 //   an upper bound of every segment's end (it never decreases, even when the oldest segment is dropped), so
 //   a key at or beyond top + margin cannot be hidden and skips the test (the common, in-order case).
+// - Code paths, chosen at run time (simdLevel; TRICAM_SIMD=sse2 forces the portable one):
+//   * portable (any stride, SSE2): keys and depths are gathered into contiguous buffers, the masks are
+//     computed 4 points per compare (movemask);
+//   * AVX-512 (rows, stride ±1): the pre-pass takes 16 points per block (a reversed row is loaded forwards
+//     and its lanes permuted; a point's row neighbours come from the neighbouring blocks; blocks away from
+//     the row's ends need no lane masks), and the scan, compiled for AVX-512 as well, takes the stretch
+//     maxima and, once a point is hidden, tests and marks the rest of the occluded run 16 points at a time
+//     against all segments. detectOcclusionScan runs all rows in one call and issues the next row's
+//     pre-pass (vector work) before this row's scan (branchy scalar work) so that the processor overlaps
+//     them.
+//   Every path computes the same float operations on the same operands. Products are formed where they
+//   cannot be contracted into an FMA with a later addition (GCC does that whenever the target has FMA, and
+//   AVX-512F implies it): an SSE builtin for scalars (product()), _mm512_mul_round_ps for vectors.
 constexpr int kMaxSegments = 32;
 constexpr int kChunk = 256;
 constexpr int kWords = kChunk / 64;
@@ -400,32 +411,29 @@ TRICAM_OCCLUSION_AVX512 inline void prepAvx512(const float* line_key, const floa
   s.prev_valid = finiteKey(last_key);
   s.prev_dk = s.cur_d = s.cur_dk = _mm512_setzero_ps();
   if (kGuard) {
-    if (i0 > 0) s.prev_dk = _mm512_mul_round_ps(_mm512_set1_ps(line_depth[(i0 - 1) * dir]), s.keep, _MM_FROUND_CUR_DIRECTION);
+    constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
+    if (i0 > 0) s.prev_dk = _mm512_mul_round_ps(_mm512_set1_ps(line_depth[(i0 - 1) * dir]), s.keep, kRound);
     s.cur_d = loadPoints(line_depth, dir, i0, n - i0);
-    s.cur_dk = _mm512_mul_round_ps(s.cur_d, s.keep, _MM_FROUND_CUR_DIRECTION);
+    s.cur_dk = _mm512_mul_round_ps(s.cur_d, s.keep, kRound);
   }
-  const int nblocks = (cn + 15) / 16;
-  for (int w = 0; w < kWords; ++w) {
-    std::uint64_t valid_w = 0, outlier_w = 0, in_order_w = 0;
-#pragma GCC unroll 4
-    for (int t = 0; t < 4; ++t) {
-      const int b = 4 * w + t;
-      if (b >= nblocks) break;
-      const int e = i0 + b * 16;  // line point of lane 0
-      unsigned v, o, r;
-      if (e > 0 && b * 16 + 16 <= cn && e + 32 <= n)
-        prepBlock<kQuantize, kGuard, kTolerance, true>(line_key, line_depth, dir, e, 16, n, s, c.keys() + b * 16, c.pars + b * 16,
-                                           v, o, r);
-      else
-        prepBlock<kQuantize, kGuard, kTolerance, false>(line_key, line_depth, dir, e, cn - b * 16, n, s, c.keys() + b * 16,
-                                            c.pars + b * 16, v, o, r);
-      valid_w |= std::uint64_t{v} << (16 * t);
-      outlier_w |= std::uint64_t{o} << (16 * t);
-      in_order_w |= std::uint64_t{r} << (16 * t);
-    }
-    c.valid[w] = valid_w;
-    c.outlier[w] = outlier_w;
-    c.in_order[w] = in_order_w;
+  // The blocks' 16-bit masks are stored straight into the words (x86 is little-endian): bits 16b … 16b + 15.
+  for (int w = 0; w < kWords; ++w) c.valid[w] = c.outlier[w] = c.in_order[w] = 0;
+  auto store16 = [](std::uint64_t* words, int b, unsigned bits) {
+    const std::uint16_t v = static_cast<std::uint16_t>(bits);
+    std::memcpy(reinterpret_cast<unsigned char*>(words) + 2 * b, &v, 2);
+  };
+  for (int b = 0; b * 16 < cn; ++b) {
+    const int e = i0 + b * 16;  // line point of lane 0
+    unsigned v, o, r;
+    if (e > 0 && b * 16 + 16 <= cn && e + 32 <= n)
+      prepBlock<kQuantize, kGuard, kTolerance, true>(line_key, line_depth, dir, e, 16, n, s, c.keys() + b * 16,
+                                                     c.pars + b * 16, v, o, r);
+    else
+      prepBlock<kQuantize, kGuard, kTolerance, false>(line_key, line_depth, dir, e, cn - b * 16, n, s,
+                                                      c.keys() + b * 16, c.pars + b * 16, v, o, r);
+    store16(c.valid, b, v);
+    store16(c.outlier, b, o);
+    store16(c.in_order, b, r);
   }
 }
 
@@ -472,6 +480,7 @@ TRICAM_OCCLUSION_AVX512 inline int hiddenRunAvx512(const Chunk& c, int x, int cn
   }
   return cn;
 }
+
 /// Marks the valid points of chunk indices [from, to) occluded (where visible), 16 at a time; returns their
 /// number. `st` is chunk point 0's status, `dir` = ±1 the step in memory.
 TRICAM_OCCLUSION_AVX512 inline int markRunAvx512(std::uint8_t* st, int dir, const Chunk& c, int from, int to) {
@@ -640,8 +649,9 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
   }
 }
 
-/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ; and POPCNT); TRICAM_SIMD=sse2|avx2 caps it (the project's
-/// convention, see grabber/src/bilinear_impl.h). Evaluated once.
+/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ; and POPCNT); TRICAM_SIMD=sse2|avx2 caps it
+/// (the project's convention, see grabber/src/bilinear_impl.h). Evaluated once. Level 1 runs the portable
+/// code here.
 int simdLevel() {
 #if TRICAM_OCCLUSION_X86
   static const int level = [] {

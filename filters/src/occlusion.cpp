@@ -649,11 +649,11 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
   }
 }
 
+#if TRICAM_OCCLUSION_X86
 /// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ; and POPCNT); TRICAM_SIMD=sse2|avx2 caps it
 /// (the project's convention, see grabber/src/bilinear_impl.h). Evaluated once. Level 1 runs the portable
 /// code here.
 int simdLevel() {
-#if TRICAM_OCCLUSION_X86
   static const int level = [] {
     int l = 0;
     if (__builtin_cpu_supports("avx2")) l = 1;
@@ -667,12 +667,8 @@ int simdLevel() {
     return l;
   }();
   return level;
-#else
-  return 0;
-#endif
 }
 
-#if TRICAM_OCCLUSION_X86
 /// The whole line compiled for AVX-512 (the scan inlined, so that its vector helpers are too).
 template <bool kQuantize, int kStride>
 TRICAM_OCCLUSION_AVX512 void improvedLineAvx512(const float* key, float sign, const float* depth,

@@ -20,7 +20,9 @@ const char* kUsage =
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
     "  camera to its right), or per colour camera on the virtual rig's exact ground truth, where it also\n"
     "  reports the ghost-colour and coverage fractions after two-camera compensation. Without --method it\n"
-    "  runs the default detector (improved).\n";
+    "  runs the default detector (improved). On Middlebury it also counts the occluder-edge pixels whose match\n"
+    "  falls exactly on a colour-pixel boundary (ties the ground truth's quantized check decides by rounding)\n"
+    "  and scores the detector with those left out.\n";
 
 struct Row {
   std::string label;
@@ -237,6 +239,17 @@ int main(int argc, char** argv) {
                     label(chosen).c_str(), main_result.occlusion.precision(), main_result.occlusion.recall(),
                     main_result.occlusion.f1(), main_result.not_visible.f1());
       out << buf;
+      EdgeTieStats ties;
+      occluderEdgeTies(scene, &ties);
+      auto pct = [](std::size_t k, std::size_t n) { return n ? 100.0 * double(k) / double(n) : 0.0; };
+      std::snprintf(buf, sizeof buf,
+                    "occluder-edge pixels: %zu match exactly on a colour-pixel boundary (ties), %.1f %% of them "
+                    "ground-truth occluded; other edge pixels %zu, %.1f %% occluded\n"
+                    "selected, ties left out: precision %.4f  recall %.4f  F1 %.4f\n",
+                    ties.ties, pct(ties.ties_occluded, ties.ties), ties.others, pct(ties.others_occluded, ties.others),
+                    main_result.occlusion_without_ties.precision(), main_result.occlusion_without_ties.recall(),
+                    main_result.occlusion_without_ties.f1());
+      out << buf;
       out << "alpha sweep (occlusion only; F1 not visible in the last column):\n"
           << "  alpha | paper P   R      F1     | improved P  R      F1     | F1nv paper improved\n";
       for (std::size_t k = 0; k < alphas.size(); ++k) {
@@ -274,7 +287,14 @@ int main(int argc, char** argv) {
           .value("f1", main_result.occlusion.f1())
           .value("f1_not_visible", main_result.not_visible.f1())
           .value("precision_not_visible", main_result.not_visible.precision())
-          .value("recall_not_visible", main_result.not_visible.recall());
+          .value("recall_not_visible", main_result.not_visible.recall())
+          .value("f1_without_ties", main_result.occlusion_without_ties.f1());
+      EdgeTieStats ties;
+      occluderEdgeTies(scene, &ties);
+      j.value("edge_ties", static_cast<double>(ties.ties))
+          .value("edge_ties_occluded", static_cast<double>(ties.ties_occluded))
+          .value("edge_others", static_cast<double>(ties.others))
+          .value("edge_others_occluded", static_cast<double>(ties.others_occluded));
       j.beginArray("sweep");
       for (std::size_t k = 0; k < alphas.size(); ++k) {
         for (const Row* r : {&sweep_paper[k], &sweep_improved[k]}) {
@@ -285,6 +305,7 @@ int main(int argc, char** argv) {
               .value("recall", r->result.occlusion.recall())
               .value("f1", r->result.occlusion.f1())
               .value("f1_not_visible", r->result.not_visible.f1())
+              .value("f1_without_ties", r->result.occlusion_without_ties.f1())
               .endObject();
         }
       }
@@ -294,6 +315,7 @@ int main(int argc, char** argv) {
           .value("recall", zrow.result.occlusion.recall())
           .value("f1", zrow.result.occlusion.f1())
           .value("f1_not_visible", zrow.result.not_visible.f1())
+          .value("f1_without_ties", zrow.result.occlusion_without_ties.f1())
           .endObject();
       j.endObject();
       std::cout << "\n";

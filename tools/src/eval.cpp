@@ -106,6 +106,26 @@ std::size_t injectNearOutliers(MiddleburyScene& s, double fraction, unsigned see
   return count;
 }
 
+std::vector<std::uint8_t> occluderEdgeTies(const MiddleburyScene& s, EdgeTieStats* stats) {
+  std::vector<std::uint8_t> tie(static_cast<std::size_t>(s.width) * s.height, 0);
+  EdgeTieStats st;
+  for (int r = 0; r < s.height; ++r)
+    for (int c = 1; c < s.width; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * s.width + c;
+      if (!s.evaluated[i] || s.off_image[i]) continue;
+      const float d = s.disparity[i], behind = s.disparity[i - 1];
+      if (!(d > 0.0f) || !(behind > 0.0f) || !(d - behind > 1.0f)) continue;
+      // The disparities are exact multiples of 1/scale, so the match's fraction is exactly ½ or not.
+      const float x = static_cast<float>(c) - d;
+      const bool is_tie = x - std::floor(x) == 0.5f;
+      tie[i] = is_tie;
+      (is_tie ? st.ties : st.others) += 1;
+      (is_tie ? st.ties_occluded : st.others_occluded) += s.occluded[i];
+    }
+  if (stats) *stats = st;
+  return tie;
+}
+
 MiddleburyResult evaluateMiddlebury(const MiddleburyScene& s, const OcclusionParams& params) {
   validate(params);
   CameraVisibility view(s.rig.cameras[0].model, s.rig.cameras[0].pose, s.rig.tof.fx);
@@ -117,13 +137,16 @@ MiddleburyResult evaluateMiddlebury(const MiddleburyScene& s, const OcclusionPar
   xyz.height = s.height;
   view.compute(xyz, params, params.method != OcclusionMethod::kNone);
   const auto& st = view.status();
+  const std::vector<std::uint8_t> tie = occluderEdgeTies(s);
   MiddleburyResult res;
   for (std::size_t i = 0; i < st.size(); ++i) {
     if (!s.evaluated[i]) continue;
     const bool occ = st[i] == kOccluded, out = st[i] == kOutside;
     res.not_visible.add(s.occluded[i], occ || out);
     res.off_image.add(s.off_image[i], out);
-    if (!s.off_image[i]) res.occlusion.add(s.occluded[i], occ);
+    if (s.off_image[i]) continue;
+    res.occlusion.add(s.occluded[i], occ);
+    if (!tie[i]) res.occlusion_without_ties.add(s.occluded[i], occ);
   }
   return res;
 }

@@ -45,10 +45,25 @@ struct MiddleburyScene {
 /// Loads DIR/{disparity_left,mask_all,mask_nonocc}.png; errors name the file and what was expected.
 MiddleburyScene loadMiddlebury(const std::string& dir, double scale);
 
+/** \brief Occluder-edge pixels of a Middlebury scene: evaluated pixels, match on the image, whose neighbour on
+ * the occluded side (column − 1: the colour camera is to the right) has a known disparity more than one pixel
+ * smaller — the nearer surface's last pixel before a depth edge. Nothing nearer hides such a pixel, so a
+ * geometric detector calls it visible. A "tie" is one whose match x − d falls exactly on the boundary between
+ * two colour pixels (disparity fraction ½); the ground truth's quantized left/right check can send it either way.
+ * The counts show how the ground truth treats ties and the other edge pixels (see README, Middlebury). */
+struct EdgeTieStats {
+  std::size_t ties = 0, ties_occluded = 0;    ///< tie edge pixels; of them, ground-truth occluded
+  std::size_t others = 0, others_occluded = 0;  ///< the other edge pixels; of them, ground-truth occluded
+};
+
+/// Per pixel: 1 where the pixel is an occluder-edge tie (see EdgeTieStats); fills `stats` if given.
+std::vector<std::uint8_t> occluderEdgeTies(const MiddleburyScene& scene, EdgeTieStats* stats = nullptr);
+
 struct MiddleburyResult {
   Scores occlusion;    ///< occlusion only; pixels whose match falls off the image excluded
   Scores not_visible;  ///< occluded or outside the colour image
   Scores off_image;    ///< the "outside" flag against the off-image ground truth
+  Scores occlusion_without_ties;  ///< as `occlusion`, occluder-edge ties (see EdgeTieStats) left out
 };
 
 /** \brief Turns a fraction of the valid pixels into isolated near outliers (depth divided by 2–4, as a ToF's

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <vector>
 
@@ -342,6 +343,55 @@ TEST_F(CloudConversion, PointXYZRGBA) {
   // A second conversion into the same cloud reuses it.
   toPointCloud(s.view(), fused_, cloud);
   EXPECT_EQ(cloud.size(), s.size());
+}
+
+// Every kind of input value, in a cloud whose size is not a multiple of the vector paths' 16 points (the
+// wide path takes the first 32 points, the per-point loop the last 3): xyz copied or NaN, colours copied, and
+// data[3] = 1 as PCL's constructors leave it.
+TEST(CloudConversionValues, InvalidDepthsAndTailPoints) {
+  const int w = 7, h = 5, n = w * h;
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> x(n), y(n), z(n);
+  FusedFrame fused;
+  fused.rgba.resize(n);
+  const float bad_z[] = {0.0f, -0.0f, -1.0f, nan, inf, -inf};
+  for (int i = 0; i < n; ++i) {
+    x[i] = 0.25f * i - 3.0f;
+    y[i] = -0.5f * i;
+    z[i] = 0.5f + 0.1f * i;
+    fused.rgba[i] = 0xff000000u | static_cast<std::uint32_t>(i * 0x010203);
+  }
+  for (int k = 0; k < 6; ++k) z[3 * k + 1] = bad_z[k];  // spread over both paths
+  x[20] = nan;
+  y[25] = inf;
+  z[33] = nan;  // in the tail
+  x[34] = -inf;
+  XyzView v;
+  v.x = x.data();
+  v.y = y.data();
+  v.z = z.data();
+  v.width = w;
+  v.height = h;
+  pcl::PointCloud<pcl::PointXYZRGBA> cloud;
+  toPointCloud(v, fused, cloud);
+  ASSERT_EQ(cloud.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(cloud.width, 7u);
+  EXPECT_EQ(cloud.height, 5u);
+  for (int i = 0; i < n; ++i) {
+    const bool ok = z[i] > 0.0f && std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i]);
+    const auto& p = cloud[i];
+    if (ok) {
+      EXPECT_EQ(p.x, x[i]) << i;
+      EXPECT_EQ(p.y, y[i]) << i;
+      EXPECT_EQ(p.z, z[i]) << i;
+    } else {
+      EXPECT_TRUE(std::isnan(p.x) && std::isnan(p.y) && std::isnan(p.z)) << i;
+    }
+    EXPECT_EQ(p.rgba, fused.rgba[i]) << i;
+    if (i < 32) {
+      EXPECT_EQ(p.data[3], 1.0f) << i;  // the wide path writes whole points
+    }
+  }
 }
 
 TEST_F(CloudConversion, PointFusedFields) {

@@ -1,6 +1,7 @@
 // Mapping kernels: Projector, RayTable, sampleBilinear, scanPlanFor.
 #include <gtest/gtest.h>
 
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -153,18 +154,24 @@ TEST(Projector, BatchIsBitIdenticalToProjectPoint) {
   CameraModel undistorted = colourModel();
   undistorted.dist = {0, 0, 0, 0, 0};
   const float inf = std::numeric_limits<float>::infinity();
-  for (const CameraModel& m : {colourModel(), undistorted}) {
-    const Projector proj(m, pose);
+  // A camera 1 m in front of the ToF: a good part of the valid points is behind it (kOutside, NaN pixel).
+  const Pose ahead = Pose::fromRvecTvec({0.01, -0.02, 0.015}, {0.06, -0.01, -1.0});
+  const CameraModel distorted = colourModel();
+  for (int c = 0; c < 4; ++c) {
+    const Projector proj(c & 1 ? undistorted : distorted, c & 2 ? ahead : pose);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> dxy(-1.5f, 1.5f), dz(-0.5f, 4.0f), pick(0.0f, 1.0f);
-    const int n = 1000 + 3;
+    const int n = 1000 + 3;  // two internal chunks of 512, the second one partial
     std::vector<float> pts(4 * n);  // x, y, z, padding: also read with stride 4
-    const float specials[] = {kNaN, inf, -inf, 0.0f, -0.0f, 1e-7f, -1e-7f, 3e38f, -3e38f, 1e-30f};
+    // Also denormals (positive z > 0, negative not) and the largest finite values.
+    const float specials[] = {kNaN,   inf,    -inf,   0.0f,   -0.0f,  1e-7f,   -1e-7f,
+                              3e38f,  -3e38f, 1e-30f, 1e-40f, -1e-40f, FLT_MAX, -FLT_MAX};
+    constexpr std::size_t kSpecials = sizeof(specials) / sizeof(specials[0]);
     for (int i = 0; i < n; ++i) {
       float z = dz(rng);
       float x = dxy(rng) * std::abs(z), y = dxy(rng) * std::abs(z);
       const float r = pick(rng);
-      const float sp = specials[static_cast<std::size_t>(pick(rng) * 10) % 10];
+      const float sp = specials[static_cast<std::size_t>(pick(rng) * kSpecials) % kSpecials];
       if (r < 0.05f) x = sp;
       else if (r < 0.10f) y = sp;
       else if (r < 0.15f) z = sp;
@@ -192,12 +199,17 @@ TEST(Projector, BatchIsBitIdenticalToProjectPoint) {
     strided.z = &pts[2];
     strided.stride = 4;
     for (const XyzView& view : {planar, strided})
-      for (int len : {n, 7, 1}) {
+      for (int len : {n, 513, 512, 17, 16, 7, 1}) {
         XyzView part = view;
         part.width = len;
         std::vector<float> u(len), v(len), zc(len);
         std::vector<std::uint8_t> st(len);
         proj.project(part, u.data(), v.data(), zc.data(), st.data());
+        int behind = 0;  // valid points with zc ≤ 1e-6
+        for (int i = 0; i < len; ++i) behind += st[i] == kOutside && zc[i] <= 1e-6f;
+        if (c & 2 && len == n) {
+          EXPECT_GT(behind, 100);
+        }
         for (int i = 0; i < len; ++i) {
           float uu, vv, zz;
           const std::uint8_t s = proj.projectPoint(X[i], Y[i], Z[i], uu, vv, zz);

@@ -14,13 +14,20 @@ std::uint32_t sampleBilinear(const ImageView& img, float u, float v) { return de
 
 namespace {
 /// Brown–Conrady distortion of a normalized point (r2 = xn² + yn²): the one definition the scalar and the
-/// batch projection share (same operations in the same order, so both give the same bits).
-__attribute__((always_inline)) inline void distort(float xn, float yn, float r2, float k1, float k2, float k3, float p1,
-                                                   float p2, float& xd, float& yd) {
-  const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+/// batch projection share (same operations in the same order, so both give the same bits). Split in two so
+/// that the batch can compute the radial factor in a pass of its own.
+__attribute__((always_inline)) inline float radialFactor(float r2, float k1, float k2, float k3) {
+  return 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+}
+__attribute__((always_inline)) inline void distortWithRadial(float xn, float yn, float r2, float radial, float p1,
+                                                             float p2, float& xd, float& yd) {
   const float xy2 = 2.0f * xn * yn;
   xd = xn * radial + p1 * xy2 + p2 * (r2 + 2.0f * xn * xn);
   yd = yn * radial + p1 * (r2 + 2.0f * yn * yn) + p2 * xy2;
+}
+__attribute__((always_inline)) inline void distort(float xn, float yn, float r2, float k1, float k2, float k3, float p1,
+                                                   float p2, float& xd, float& yd) {
+  distortWithRadial(xn, yn, r2, radialFactor(r2, k1, k2, k3), p1, p2, xd, yd);
 }
 }  // namespace
 
@@ -79,11 +86,23 @@ inline bool finite(float a) { return std::fabs(a) <= FLT_MAX; }  // false for ±
  * reference), whatever the vector width: only IEEE add/mul/div/compare are used, never contracted into FMA
  * (the ISA-specific copies below enable AVX2 but not FMA, and -std=c++17 implies -ffp-contract=off).
  *
- * The status is first computed as int32 lanes in a local array and narrowed to bytes in a second loop: with a
- * uint8_t store in the arithmetic loop GCC picks a vectorization factor of 16 lanes (one byte vector), i.e.
- * four float vectors per quantity, which runs out of registers and spills most intermediates to the stack.
- * With the int32 array every vector of the arithmetic loop holds one float per lane. */
-constexpr std::ptrdiff_t kChunk = 256;
+ * The work is split into passes over the chunk, joined by small local arrays (L1-resident):
+ *  1. rigid transform, 1/Z and the normalized point (xn, yn), the validity and in-front tests, zc;
+ *  2. (distorted model only) r² and the radial factor 1 + k1 r² + k2 r⁴ + k3 r⁶ (Horner);
+ *  3. the valid-radius test, the distortion terms, (u, v), the image test and the status;
+ *  4. the status narrowed to bytes.
+ * In one pass each point is one dependency chain of ~100 cycles (load, 3 mul/add levels, the divide, r², the
+ * Horner polynomial, the distortion terms, u, the compares, the selects) and the out-of-order window (its FP
+ * scheduler) holds little more than one iteration's worth of waiting instructions, so the loop ran at the
+ * chain's latency (≈ 35 cycles per 16 points with AVX-512) rather than at the FP units' throughput (≈ 15).
+ * Each pass alone is a short chain, so the core overlaps several iterations: ≈ 20 % faster overall here;
+ * 512 points per chunk was best (256: a few % slower, 1024: the local arrays start to crowd L1).
+ *
+ * The status is kept as int32 lanes in a local array and narrowed to bytes in a last loop: with a uint8_t store
+ * in an arithmetic loop GCC picks a vectorization factor of 16 lanes (one byte vector), i.e. four float vectors
+ * per quantity, which runs out of registers and spills most intermediates to the stack. With the int32 array
+ * every vector of the arithmetic loops holds one float per lane. */
+constexpr std::ptrdiff_t kChunk = 512;
 
 template <bool kDistorted, std::ptrdiff_t kStride>
 __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, const float* xs, const float* ys,
@@ -92,12 +111,14 @@ __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, 
                                                         float* __restrict zc, std::uint8_t* __restrict status) {
   constexpr float nan = std::numeric_limits<float>::quiet_NaN();
   const std::ptrdiff_t s = kStride > 0 ? kStride : stride;
-  alignas(64) std::int32_t st[kChunk];
+  alignas(64) float xnb[kChunk], ynb[kChunk], r2b[kDistorted ? kChunk : 1], radb[kDistorted ? kChunk : 1];
+  alignas(64) std::int32_t st[kChunk];  // pass 1: valid | front << 1; pass 3: the status
   // Copies of the constants in locals: the compiler then keeps them in registers (broadcast once).
   const float R0 = P.R[0], R1 = P.R[1], R2 = P.R[2], R3 = P.R[3], R4 = P.R[4], R5 = P.R[5], R6 = P.R[6],
               R7 = P.R[7], R8 = P.R[8], t0 = P.t[0], t1 = P.t[1], t2 = P.t[2];
   const float fx = P.fx, fy = P.fy, cx = P.cx, cy = P.cy, k1 = P.k1, k2 = P.k2, k3 = P.k3, p1 = P.p1, p2 = P.p2;
   const float r2max = P.r2max, umax = P.umax, vmax = P.vmax;
+  // Pass 1: transform, 1/Z, normalized point, validity and in-front flags, zc.
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const float x = xs[i * s], y = ys[i * s], z = zs[i * s];
     const bool valid = (z > 0.0f) & finite(x) & finite(y) & finite(z);
@@ -106,21 +127,38 @@ __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, 
     const float Z = R6 * x + R7 * y + R8 * z + t2;
     const bool front = Z > 1e-6f;
     const float iz = 1.0f / Z;
-    const float xn = X * iz, yn = Y * iz;
-    const float r2 = xn * xn + yn * yn;
+    xnb[i] = X * iz;
+    ynb[i] = Y * iz;
+    zc[i] = valid ? Z : nan;
+    st[i] = static_cast<std::int32_t>(valid) | static_cast<std::int32_t>(front) << 1;
+  }
+  // Pass 2: r² and the radial factor (the Horner chain, the longest part), for the distorted model only.
+  if (kDistorted) {
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const float xn = xnb[i], yn = ynb[i];
+      const float r2 = xn * xn + yn * yn;
+      r2b[i] = r2;
+      radb[i] = radialFactor(r2, k1, k2, k3);
+    }
+  }
+  // Pass 3: distortion terms, pixel, image test, selects and status.
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const float xn = xnb[i], yn = ynb[i];
+    const bool valid = (st[i] & 1) != 0;
+    const bool projected = st[i] == 3;  // valid and in front
+    const float r2 = kDistorted ? r2b[i] : xn * xn + yn * yn;
     const bool within = !(r2 > r2max);
     float xd = xn, yd = yn;
-    if (kDistorted) distort(xn, yn, r2, k1, k2, k3, p1, p2, xd, yd);
+    if (kDistorted) distortWithRadial(xn, yn, r2, radb[i], p1, p2, xd, yd);
     const float uu = fx * xd + cx;
     const float vv = fy * yd + cy;
-    const bool projected = valid & front & within;
+    const bool shown = projected & within;
     const bool inside = (uu >= 0.0f) & (uu <= umax) & (vv >= 0.0f) & (vv <= vmax);
-    zc[i] = valid ? Z : nan;
-    u[i] = projected ? uu : nan;
-    v[i] = projected ? vv : nan;
-    st[i] = static_cast<std::int32_t>(valid) + static_cast<std::int32_t>(projected & inside);
+    u[i] = shown ? uu : nan;
+    v[i] = shown ? vv : nan;
+    st[i] = static_cast<std::int32_t>(valid) + static_cast<std::int32_t>(shown & inside);
   }
-  for (std::ptrdiff_t i = 0; i < n; ++i) status[i] = static_cast<std::uint8_t>(st[i]);
+  for (std::ptrdiff_t i = 0; i < n; ++i) status[i] = static_cast<std::uint8_t>(st[i]);  // pass 4
 }
 
 template <bool kDistorted, std::ptrdiff_t kStride>

@@ -344,7 +344,8 @@ class GuardedBuffer {
 
 // Small colour cameras (narrower than the ToF) that the ToF view overfills, so that many points sample the images' last (and first)
 // pixels; each image is flush against an inaccessible page, so that a read outside it crashes the test. Also
-// rigs whose cameras have different channel counts.
+// rigs whose cameras have different channel counts or row steps (the AVX-512 sampler has a path for identical
+// cameras and one for any).
 TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
   const Scene& s = *scene_;
   Rig rig = s.rig;
@@ -359,12 +360,12 @@ TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
   std::mt19937 rng(3);
   const int pairs[][2] = {{3, 3}, {4, 4}, {3, 4}, {4, 3}, {1, 3}, {3, 1}};
   for (const auto& ch : pairs)
-    for (int pad : {0, 1, 5})
+    for (int pad : {0, 1, 5, -1})  // -1: pads 1 and 0, so that the cameras' row steps differ
       for (bool at_end : {true, false}) {
         std::vector<std::unique_ptr<GuardedBuffer>> bufs;
         std::vector<ImageView> views(2);
         for (int c = 0; c < 2; ++c) {
-          const std::size_t step = static_cast<std::size_t>(w) * ch[c] + pad;
+          const std::size_t step = static_cast<std::size_t>(w) * ch[c] + (pad >= 0 ? pad : 1 - c);
           const std::size_t size = step * (h - 1) + static_cast<std::size_t>(w) * ch[c];  // no padding after the last row
           bufs.push_back(std::make_unique<GuardedBuffer>(size, at_end));
           for (std::size_t b = 0; b < size; ++b) bufs.back()->data()[b] = static_cast<std::uint8_t>(rng());

@@ -164,8 +164,11 @@ struct alignas(64) SampleBlock {
 };
 
 /** \brief Step 2 of sampleAllAvx512 for the 16 points 16g … 16g + 15 of a block: run0[j] = the 8 bytes at
- * address blk.at0[j], run1[j] = those at blk.at1[j]. Plain scalar loads: on Zen 4 they beat 64-bit gathers.
- * Inline, so that its loads (load/store ports) interleave with the vector work of the caller (vector ports). */
+ * address blk.at0[j], run1[j] = those at blk.at1[j]. 8-byte loads: on Zen 4 they beat 64-bit gathers. Inline,
+ * so that the loads interleave with the vector work of the caller. GCC's SLP vectorizer assembles the runs of
+ * 8 points in a vector register (vmovq, vpinsrq from memory, vinserti) and stores them at once; that measured
+ * better than forcing them through general-purpose registers (8-byte stores; colourGroup's 64-byte loads then
+ * cannot be forwarded from the stores): sampler share of BM_Fuse 29-30 % against 32-33 %. */
 /// C ≠ 0 (see prepareBlock): blk.at1[j] is not stored, but blk.at0[j] + down.
 template <int C>
 inline void fetchGroup(const SampleBlock& blk, int g, std::int64_t down, std::uint64_t* run0, std::uint64_t* run1) {
@@ -322,14 +325,14 @@ TRICAM_TARGET_AVX512_VBMI inline void colourGroup(const SampleBlock& blk, int g,
  *     row y0's [y0·step + x0·c, +8) ends at most 2 bytes into row y0 + 1; for 3 channels row y0 + 1's run
  *     starts 2 bytes early, so it ends with pixel x0 + 1's last byte even at the image's last pixel (and,
  *     row y0 + 1 being ≥ 1, never starts before the buffer); 4 channels need no such offset.
- *  2. (fetchGroup; scalar) the 2 loads of 8 bytes per point (on Zen 4, faster than vpgatherqq).
+ *  2. (fetchGroup) the 2 loads of 8 bytes per point (on Zen 4, faster than vpgatherqq).
  *  3. (colourGroup; vector) vpermt2b (VBMI), zero-masked to the low byte of each 32-bit lane, spreads
  *     channel k of pixel x0 (byte k of row y0's run, 8 − 2c + k of row y0 + 1's) and of pixel x0 + 1 (c more)
  *     of 16 points into 16 lanes, which are converted to float; then w00·a + w01·b + w10·d + w11·e + 0.5 per
  *     channel, truncated, packed as 0xffRRGGBB.
  * Step 1 runs for block b + 1 before steps 2 and 3 of block b; within a block, step 2 of group g + 1 (16
  * points) is issued before step 3 of group g (and step 2 of the next block's first group before the last
- * group's step 3), so that the scalar loads, on the load/store ports, overlap the vector work of step 3.
+ * group's step 3), so that the loads overlap the vector work of step 3.
  *
  * Tried and dropped (BM_Fuse/176x144 on the EPYC VM: ~150 us against ~120 us for this path): fetching, per
  * group of 16 points of one camera on one colour row, two 128-byte windows (one per 8 points) of rows y0 and

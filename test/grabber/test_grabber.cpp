@@ -196,7 +196,7 @@ TEST(GrabberPlayback, ReproducesTheRecordedFusedCloudsBitForBit) {
     live = col.clouds;
   }
   ASSERT_EQ(live.size(), 3u);
-  for (const std::string spec : {dir, "playback:" + dir + "?preload", "playback:" + dir + "?realtime&rate=4"}) {
+  for (const std::string& spec : {dir, "playback:" + dir + "?preload", "playback:" + dir + "?realtime&rate=4"}) {
     TricamGrabber pb(spec);
     Collector col;
     col.attach(pb);

@@ -20,19 +20,26 @@ tricam::MiddleburyScene load(const Scene& s) {
   return tricam::loadMiddlebury(std::string(TRICAM_DATA_DIR) + "/middlebury/" + s.name, s.scale);
 }
 
-TEST_P(MiddleburyTest, DefaultBeatsPaperAtEveryAlphaAndZBuffer) {
-  const auto scene = load(GetParam());
-  const double f1 = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
-  EXPECT_GE(f1, GetParam().min_f1);
+/// The default detector's occlusion F1 on `scores` (a member of MiddleburyResult), checked against paper mode
+/// at every alpha and the z-buffer on the same scores; returns it.
+double expectDefaultBeatsPaperAndZBuffer(const tricam::MiddleburyScene& scene,
+                                         tricam::Scores tricam::MiddleburyResult::*scores) {
+  const double f1 = (tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).*scores).f1();
   tricam::OcclusionParams paper;
   paper.method = tricam::OcclusionMethod::kPaper;
   for (int k = 0; k <= 10; ++k) {
     paper.alpha = k / 10.0f;
-    EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, paper).occlusion.f1()) << "alpha " << paper.alpha;
+    EXPECT_GT(f1, (tricam::evaluateMiddlebury(scene, paper).*scores).f1()) << "alpha " << paper.alpha;
   }
   tricam::OcclusionParams zbuf;
   zbuf.method = tricam::OcclusionMethod::kZBuffer;
-  EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, zbuf).occlusion.f1());
+  EXPECT_GT(f1, (tricam::evaluateMiddlebury(scene, zbuf).*scores).f1());
+  return f1;
+}
+
+TEST_P(MiddleburyTest, DefaultBeatsPaperAtEveryAlphaAndZBuffer) {
+  const double f1 = expectDefaultBeatsPaperAndZBuffer(load(GetParam()), &tricam::MiddleburyResult::occlusion);
+  EXPECT_GE(f1, GetParam().min_f1);
 }
 
 TEST_P(MiddleburyTest, OffImageMatchesAreFlaggedOutside) {
@@ -58,18 +65,9 @@ TEST_P(MiddleburyTest, GuardKeepsOutliersFromFlaggingRuns) {
 // quantized left/right check decides by rounding (see EdgeTieStats); and the default still beats paper mode at
 // every alpha and the z-buffer there.
 TEST_P(MiddleburyTest, DefaultReachesPointNineThreeWithoutEdgeTies) {
-  const auto scene = load(GetParam());
-  const double f1 = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion_without_ties.f1();
+  const double f1 =
+      expectDefaultBeatsPaperAndZBuffer(load(GetParam()), &tricam::MiddleburyResult::occlusion_without_ties);
   EXPECT_GE(f1, 0.93);
-  tricam::OcclusionParams paper;
-  paper.method = tricam::OcclusionMethod::kPaper;
-  for (int k = 0; k <= 10; ++k) {
-    paper.alpha = k / 10.0f;
-    EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, paper).occlusion_without_ties.f1()) << "alpha " << paper.alpha;
-  }
-  tricam::OcclusionParams zbuf;
-  zbuf.method = tricam::OcclusionMethod::kZBuffer;
-  EXPECT_GT(f1, tricam::evaluateMiddlebury(scene, zbuf).occlusion_without_ties.f1());
 }
 
 // What the tie rule rests on: where a scene has ties (venus, teddy: disparities in steps of 1/8 and 1/4 px),

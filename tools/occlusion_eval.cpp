@@ -227,6 +227,8 @@ int main(int argc, char** argv) {
     none.method = OcclusionMethod::kNone;
     const Row nrow = run(none);
 
+    EdgeTieStats ties;
+    occluderEdgeTies(scene, &ties);
     const bool json = args.has("json");
     std::ostream& out = json ? std::cerr : std::cout;
     {  // the human-readable report: stdout, or stderr when stdout carries the JSON
@@ -239,8 +241,6 @@ int main(int argc, char** argv) {
                     label(chosen).c_str(), main_result.occlusion.precision(), main_result.occlusion.recall(),
                     main_result.occlusion.f1(), main_result.not_visible.f1());
       out << buf;
-      EdgeTieStats ties;
-      occluderEdgeTies(scene, &ties);
       auto pct = [](std::size_t k, std::size_t n) { return n ? 100.0 * double(k) / double(n) : 0.0; };
       std::snprintf(buf, sizeof buf,
                     "occluder-edge pixels: %zu match exactly on a colour-pixel boundary (ties), %.1f %% of them "
@@ -289,8 +289,6 @@ int main(int argc, char** argv) {
           .value("precision_not_visible", main_result.not_visible.precision())
           .value("recall_not_visible", main_result.not_visible.recall())
           .value("f1_without_ties", main_result.occlusion_without_ties.f1());
-      EdgeTieStats ties;
-      occluderEdgeTies(scene, &ties);
       j.value("edge_ties", static_cast<double>(ties.ties))
           .value("edge_ties_occluded", static_cast<double>(ties.ties_occluded))
           .value("edge_others", static_cast<double>(ties.others))

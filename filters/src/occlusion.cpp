@@ -1,4 +1,5 @@
 #include <tricam/occlusion.h>
+#include <tricam/simd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -650,25 +651,6 @@ __attribute__((always_inline)) inline void improvedLineImpl(const float* key, fl
 }
 
 #if TRICAM_OCCLUSION_X86
-/// 0 = baseline (SSE2), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ; and POPCNT); TRICAM_SIMD=sse2|avx2 caps it
-/// (the project's convention, see grabber/src/bilinear_impl.h). Evaluated once. Level 1 runs the portable
-/// code here.
-int simdLevel() {
-  static const int level = [] {
-    int l = 0;
-    if (__builtin_cpu_supports("avx2")) l = 1;
-    if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("popcnt"))
-      l = 2;
-    if (const char* cap = std::getenv("TRICAM_SIMD")) {
-      if (std::strcmp(cap, "sse2") == 0) l = 0;
-      if (std::strcmp(cap, "avx2") == 0 && l > 1) l = 1;
-    }
-    return l;
-  }();
-  return level;
-}
-
 /// The whole line compiled for AVX-512 (the scan inlined, so that its vector helpers are too).
 template <bool kQuantize, int kStride>
 TRICAM_OCCLUSION_AVX512 void improvedLineAvx512(const float* key, float sign, const float* depth,
@@ -712,7 +694,7 @@ void improvedLineQ(const float* key, float sign, const float* depth, std::uint8_
                    std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
   if (stride == 1 || stride == -1) {
 #if TRICAM_OCCLUSION_X86
-    if (simdLevel() >= 2) {
+    if (detail::simdLevel() >= 2) {
       if (stride == 1) return improvedLineAvx512<kQuantize, 1>(key, sign, depth, status, start, n, p, footprint);
       return improvedLineAvx512<kQuantize, -1>(key, sign, depth, status, start, n, p, footprint);
     }
@@ -731,6 +713,28 @@ void improvedLine(const float* key, float sign, const float* depth, std::uint8_t
 
 }  // namespace
 
+namespace detail {
+int simdLevel() {
+#if TRICAM_OCCLUSION_X86
+  static const int level = [] {
+    int l = 0;
+    if (__builtin_cpu_supports("avx2")) l = 1;
+    if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("popcnt"))
+      l = 2;
+    if (const char* cap = std::getenv("TRICAM_SIMD")) {
+      if (std::strcmp(cap, "sse2") == 0) l = 0;
+      if (std::strcmp(cap, "avx2") == 0 && l > 1) l = 1;
+    }
+    return l;
+  }();
+  return level;
+#else
+  return 0;
+#endif
+}
+}  // namespace detail
+
 void detectOcclusionLine(const float* key, float sign, const float* depth, std::uint8_t* status,
                          std::ptrdiff_t start, std::ptrdiff_t stride, int n, const OcclusionParams& p,
                          float footprint) {
@@ -745,7 +749,7 @@ void detectOcclusionScan(const float* u, const float* v, const float* depth, std
                          int height, const ScanPlan& plan, const OcclusionParams& p, float footprint) {
   const float sign = plan.reverse ? -1.0f : 1.0f;
 #if TRICAM_OCCLUSION_X86
-  if (plan.along_rows && p.method == OcclusionMethod::kImproved && simdLevel() >= 2) {
+  if (plan.along_rows && p.method == OcclusionMethod::kImproved && detail::simdLevel() >= 2) {
     if (p.quantize) {
       if (plan.reverse) return improvedRowsAvx512<true, -1>(u, sign, depth, status, width, height, p, footprint);
       return improvedRowsAvx512<true, 1>(u, sign, depth, status, width, height, p, footprint);

@@ -1,14 +1,14 @@
 // tricam — private: the bilinear colour sample, inline so that the fusion loop does not pay a call per point,
-// and the CPU check that picks the AVX2 copies of the kernels.
+// and the function attributes of the ISA-specific kernel copies (the CPU check is tricam/simd.h).
 // sampleBilinear (mapping.cpp) and Fuser::fuse (fusion.cpp) both use it, so they give the same colours.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 
 #include <tricam/mapping.h>
+#include <tricam/simd.h>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -19,31 +19,6 @@
 
 namespace tricam {
 namespace detail {
-
-/** \brief The widest instruction set the kernels may use here: 0 = the baseline the library is built for
- * (x86-64 with SSE2, no -march), 1 = AVX2, 2 = AVX-512 (F, VL, BW, DQ). Kernels compiled with
- * __attribute__((target(...))) copies of the same source are picked from it; none of them uses FMA, so all
- * give the same bits. Evaluated once. The environment variable TRICAM_SIMD=sse2|avx2 caps the level, so that
- * the tests can check every path on one machine. */
-inline int simdLevel() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const int level = [] {
-    int l = 0;
-    if (__builtin_cpu_supports("avx2")) l = 1;
-    if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq"))
-      l = 2;
-    if (const char* cap = std::getenv("TRICAM_SIMD")) {
-      if (std::strcmp(cap, "sse2") == 0) l = 0;
-      if (std::strcmp(cap, "avx2") == 0 && l > 1) l = 1;
-    }
-    return l;
-  }();
-  return level;
-#else
-  return 0;
-#endif
-}
 
 /// Function attributes of the ISA-specific kernel copies (AVX-512 with 512-bit vectors: GCC otherwise
 /// prefers 256-bit ones for AVX-512 targets).

@@ -197,7 +197,7 @@ RawFrameSet::ConstPtr RecordingReader::decode(const Entry& e) const {
   const int w = rig_.tof.width, h = rig_.tof.height;
   tof->resize(w, h);
   tof->range_m = e.range_m;
-  auto read16 = [&](const std::string& what, std::vector<std::uint16_t>& dst) {
+  auto read16 = [&](const std::string& what, AlignedVector<std::uint16_t>& dst) {
     const std::string path = dir_ + "/" + frameName(e.index, what);
     const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
     if (m.empty()) throw RecordingError(path + ": missing or unreadable");

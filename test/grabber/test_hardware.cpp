@@ -388,7 +388,7 @@ TEST(Sr4000Device, WithoutConfidenceMapEveryPixelIsConfident) {
   std::lock_guard<std::mutex> l(c.m);
   const TofImage& t = *c.frames[0].tof;
   EXPECT_EQ(t.range_m, 5.0);
-  EXPECT_EQ(t.confidence, std::vector<std::uint16_t>(t.size(), 0xFFFF));
+  EXPECT_EQ(t.confidence, AlignedVector<std::uint16_t>(t.size(), 0xFFFF));
 }
 
 TEST(Sr4000Device, AcquireFailuresReportTheStreamDead) {

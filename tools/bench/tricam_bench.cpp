@@ -122,7 +122,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 struct Scene {
   int width = 0, height = 0;  // ToF
   tricam::Rig rig;
-  std::vector<float> x, y, z;  // planar ToF xyz (NaN = no depth)
+  tricam::AlignedVector<float> x, y, z;  // planar ToF xyz (NaN = no depth), 64-byte aligned like a TofImage
   tricam::XyzView xyz;
   std::vector<cv::Mat> images;            // CV_8UC3 BGR
   std::vector<tricam::ImageView> views;   // the same images for tricam
@@ -347,7 +347,7 @@ void BM_StageDetect(benchmark::State& st, const Scene* s) {
   std::vector<tricam::CameraVisibility> cams;
   for (const auto& cc : s->rig.cameras) cams.emplace_back(cc.model, cc.pose, s->rig.tof.fx);
   const tricam::OcclusionParams p;
-  std::vector<std::uint8_t> status[2];
+  tricam::AlignedVector<std::uint8_t> status[2];
   for (int c = 0; c < 2; ++c) {
     cams[c].reserve(s->x.size(), p);
     cams[c].compute(s->xyz, p, false);

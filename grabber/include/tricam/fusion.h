@@ -33,12 +33,13 @@ struct FusionOptions {
   bool compensate = true;
 };
 
-/** \brief Per-frame output, one entry per ToF pixel. Allocated once (Fuser::allocate) and reused. */
+/** \brief Per-frame output, one entry per ToF pixel. Allocated once (Fuser::allocate) and reused; the
+ * buffers are 64-byte aligned (tricam::AlignedVector), like the kernels' vectors. */
 struct FusedFrame {
-  std::vector<std::uint32_t> rgba;     ///< 0xAARRGGBB; alpha 255 = valid colour, 0 = none (rgb 0)
-  std::vector<std::uint8_t> visible;   ///< bit c set: camera c sees the point
-  std::vector<std::uint8_t> occluded;  ///< bit c set: camera c would see it but a nearer surface hides it
-  std::vector<std::uint8_t> source;    ///< 0 = no colour, c + 1 = coloured by camera c
+  AlignedVector<std::uint32_t> rgba;     ///< 0xAARRGGBB; alpha 255 = valid colour, 0 = none (rgb 0)
+  AlignedVector<std::uint8_t> visible;   ///< bit c set: camera c sees the point
+  AlignedVector<std::uint8_t> occluded;  ///< bit c set: camera c would see it but a nearer surface hides it
+  AlignedVector<std::uint8_t> source;    ///< 0 = no colour, c + 1 = coloured by camera c
 };
 
 /** \brief The fusion pipeline for one rig: everything that depends only on the calibration is built in the
@@ -78,7 +79,7 @@ class Fuser {
   std::vector<CameraVisibility> cams_;
   std::vector<int> order_;
   RayTable rays_;
-  std::vector<float> nx_, ny_, nz_;
+  AlignedVector<float> nx_, ny_, nz_;
 };
 
 }  // namespace tricam

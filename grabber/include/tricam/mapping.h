@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <tricam/aligned.h>
 #include <tricam/camera.h>
 #include <tricam/occlusion.h>
 
@@ -99,7 +100,7 @@ class RayTable {
 
  private:
   int width_ = 0, height_ = 0;
-  std::vector<float> rx_, ry_, rz_;
+  AlignedVector<float> rx_, ry_, rz_;
 };
 
 /** \brief The scan plan for a camera from the rig geometry: the camera centre's offset from the ToF centre

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <tricam/aligned.h>
 #include <tricam/mapping.h>
 
 namespace tricam {
@@ -13,12 +14,13 @@ namespace tricam {
  *   (The SR4000's own axes are x left, y up: a hardware device converts once, x = −x_SR, y = −y_SR.)
  * - `distance`: radial distance, raw = round(d / range_m · 0xFFFF) with the two reserved LSBs clear;
  *   0 = invalid, ≥ 0xFFF8 = saturated.
- * - `amplitude`: value << 2, bit 15 = saturated. `confidence`: 0xFFFF = best. */
+ * - `amplitude`: value << 2, bit 15 = saturated. `confidence`: 0xFFFF = best.
+ * The buffers are 64-byte aligned (tricam::AlignedVector), as the fusion kernels read them 64 bytes at a time. */
 struct TofImage {
   int width = 0, height = 0;
   double range_m = 5.0;
-  std::vector<float> x, y, z;
-  std::vector<std::uint16_t> distance, amplitude, confidence;
+  AlignedVector<float> x, y, z;
+  AlignedVector<std::uint16_t> distance, amplitude, confidence;
   std::size_t size() const { return static_cast<std::size_t>(width) * height; }
   void resize(int w, int h);
   /// The planar points as the fusion kernels take them (no copy).

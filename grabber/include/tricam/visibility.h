@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <tricam/aligned.h>
 #include <tricam/camera.h>
 #include <tricam/mapping.h>
 #include <tricam/occlusion.h>
@@ -28,10 +29,10 @@ class CameraVisibility {
   const Projector& projector() const { return projector_; }
   const ScanPlan& plan() const { return plan_; }
   const double* centre() const { return centre_; }
-  const std::vector<float>& u() const { return u_; }
-  const std::vector<float>& v() const { return v_; }
-  const std::vector<float>& depth() const { return zc_; }
-  const std::vector<std::uint8_t>& status() const { return status_; }
+  const AlignedVector<float>& u() const { return u_; }
+  const AlignedVector<float>& v() const { return v_; }
+  const AlignedVector<float>& depth() const { return zc_; }
+  const AlignedVector<std::uint8_t>& status() const { return status_; }
 
  private:
   Projector projector_;
@@ -39,8 +40,8 @@ class CameraVisibility {
   double centre_[3] = {0, 0, 0};
   float footprint_scale_ = 0.5f;
   float key_footprint_u_ = 1.0f, key_footprint_v_ = 1.0f;  // one ToF pixel in colour pixels
-  std::vector<float> u_, v_, zc_, fpx_, fpy_, zbuf_;
-  std::vector<std::uint8_t> status_;
+  AlignedVector<float> u_, v_, zc_, fpx_, fpy_, zbuf_;  // 64-byte aligned, as the kernels' vectors
+  AlignedVector<std::uint8_t> status_;
 };
 
 }  // namespace tricam

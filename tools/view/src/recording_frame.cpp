@@ -68,10 +68,10 @@ Cloud loadRecordingFrame(const std::string& arg, const FusionOptions& options, R
   c.width = static_cast<std::uint32_t>(xyz.width);
   c.height = static_cast<std::uint32_t>(xyz.height);
   c.field_names = {"x", "y", "z", "rgba", "visible", "occluded", "source", "amplitude", "confidence"};
-  c.x = set->tof->x;
-  c.y = set->tof->y;
-  c.z = set->tof->z;
-  c.rgba = fused.rgba;
+  c.x.assign(set->tof->x.begin(), set->tof->x.end());
+  c.y.assign(set->tof->y.begin(), set->tof->y.end());
+  c.z.assign(set->tof->z.begin(), set->tof->z.end());
+  c.rgba.assign(fused.rgba.begin(), fused.rgba.end());
   c.has_alpha = true;
   const std::size_t n = xyz.size();
   auto& vis = c.scalars["visible"];

@@ -48,7 +48,7 @@ class CameraOcclusionFilter : public pcl::FilterIndices<PointT> {
   void setKeepOutside(bool keep) { keep_outside_ = keep; }
   bool getKeepOutside() const { return keep_outside_; }
   /// Per-point status of the last filter() call (tricam::PointStatus), one entry per input point.
-  const std::vector<std::uint8_t>& getStatus() const { return view_.status(); }
+  const AlignedVector<std::uint8_t>& getStatus() const { return view_.status(); }
   const CameraVisibility& getView() const { return view_; }
 
   using pcl::Filter<PointT>::getClassName;

@@ -25,7 +25,7 @@ void tricam::CameraOcclusionFilter<PointT>::applyFilter(pcl::Indices& indices) {
     return;
   }
   view_.compute(xyzView(*input_), params_, true);
-  const std::vector<std::uint8_t>& st = view_.status();
+  const AlignedVector<std::uint8_t>& st = view_.status();
   indices.reserve(indices_->size());
   if (extract_removed_indices_) removed_indices_->reserve(indices_->size());
   for (const auto idx : *indices_) {

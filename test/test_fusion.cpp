@@ -23,6 +23,14 @@ using tricam_test::Scene;
 const std::uint32_t kRed = packRgba(255, 0, 0);
 const std::uint32_t kBlue = packRgba(0, 0, 255);
 
+/// Point i of `xyz` projected into colour camera c of `rig` (the reference, point by point).
+void projectionOf(const Rig& rig, int c, const XyzView& xyz, std::size_t i, float& u, float& v) {
+  const Projector pj(rig.cameras[c].model, rig.cameras[c].pose);
+  const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i) * xyz.stride;
+  float zc;
+  pj.projectPoint(xyz.x[k], xyz.y[k], xyz.z[k], u, v, zc);
+}
+
 class FusionTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { scene_ = new Scene(tricam_test::makeScene()); }
@@ -303,7 +311,8 @@ TEST_F(FusionTest, ColoursAreBilinearSamplesOfTheChosenCamera) {
               ASSERT_EQ(out.rgba[i], 0u) << i;
               continue;
             }
-            const float u = fuser.camera(chosen).u()[i], v = fuser.camera(chosen).v()[i];
+            float u, v;
+            projectionOf(s.rig, chosen, s.view(), i, u, v);
             ASSERT_EQ(out.rgba[i], sampleBilinear(views[chosen], u, v))
                 << "channels " << channels << " point " << i << " camera " << chosen << " at " << u << ", " << v;
             ++coloured;
@@ -311,6 +320,53 @@ TEST_F(FusionTest, ColoursAreBilinearSamplesOfTheChosenCamera) {
           EXPECT_GT(coloured, 20000);
         }
     }
+}
+
+
+TEST_F(FusionTest, BandsGiveTheWholeFrameResult) {
+  // Fuser::fuse runs row scans band by band; every band height (1 row, uneven bands whose last one is
+  // short, the default, the whole frame) must give the whole frame's bytes, for every detector and policy.
+  const Scene& s = *scene_;
+  std::mt19937 rng(11);
+  const int w = 1024, h = 768;
+  std::vector<std::uint8_t> pixels[2];
+  std::vector<ImageView> views(2);
+  for (int c = 0; c < 2; ++c) {
+    pixels[c].resize(static_cast<std::size_t>(w) * h * 3);
+    for (auto& b : pixels[c]) b = static_cast<std::uint8_t>(rng());
+    views[c] = ImageView{pixels[c].data(), w, h, 3, static_cast<std::size_t>(w) * 3};
+  }
+  for (OcclusionMethod method : {OcclusionMethod::kImproved, OcclusionMethod::kPaper, OcclusionMethod::kNone})
+    for (CompensationPolicy policy : {CompensationPolicy::kPrimary, CompensationPolicy::kMostDirect}) {
+      FusedFrame whole;
+      for (int band : {s.height, 1, 7, 0}) {
+        FusionOptions opt;
+        opt.occlusion.method = method;
+        opt.policy = policy;
+        opt.band_rows = band;
+        Fuser fuser(s.rig, opt);
+        FusedFrame out;
+        fuser.allocate(out);
+        fuser.checkInputs(s.view(), views);
+        fuser.fuse(s.view(), views, out);
+        fuser.fuse(s.view(), views, out);  // a second frame through the same workspaces
+        if (band == s.height) {
+          whole = out;
+          long occluded = 0;
+          for (std::uint8_t o : out.occluded) occluded += o != 0;
+          if (method != OcclusionMethod::kNone) EXPECT_GT(occluded, 100) << toString(method);
+          continue;
+        }
+        const std::string what = std::string(toString(method)) + " " + toString(policy) + " band " + std::to_string(band);
+        EXPECT_EQ(out.rgba, whole.rgba) << what;
+        EXPECT_EQ(out.visible, whole.visible) << what;
+        EXPECT_EQ(out.occluded, whole.occluded) << what;
+        EXPECT_EQ(out.source, whole.source) << what;
+      }
+    }
+  FusionOptions bad;
+  bad.band_rows = -1;
+  EXPECT_THROW(Fuser(s.rig, bad), std::invalid_argument);
 }
 
 }  // namespace
@@ -387,7 +443,8 @@ TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
             continue;
           }
           const int c = out.source[i] - 1;
-          const float u = fuser.camera(c).u()[i], v = fuser.camera(c).v()[i];
+          float u, v;
+          projectionOf(rig, c, s.view(), i, u, v);
           ASSERT_EQ(out.rgba[i], sampleBilinear(views[c], u, v))
               << "channels " << ch[0] << "/" << ch[1] << " pad " << pad << " point " << i << " camera " << c;
           ++coloured;

@@ -53,6 +53,9 @@ void Fuser::setOptions(const FusionOptions& options) {
       if (options.use_camera[c]) kept.push_back(c);
     order.swap(kept);
   }
+  if (options.band_rows < 0)
+    throw std::invalid_argument("fusion options: band_rows is " + std::to_string(options.band_rows) +
+                                "; expected 0 (automatic) or a number of rows");
   options_ = options;
   order_ = order;
   for (CameraVisibility& cam : cams_) cam.reserve(n_, options_.occlusion);
@@ -380,16 +383,46 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
       out.rgba.size() != n_)
     throw ConfigError("Fuser::fuse: frame or output sizes do not match the rig (call checkInputs and allocate)");
   const std::size_t nc = cams_.size();
-  for (std::size_t c = 0; c < nc; ++c) cams_[c].compute(xyz, options_.occlusion, images[c].data != nullptr);
-  const bool direct = options_.policy == CompensationPolicy::kMostDirect;
-  if (direct) computeNormals(xyz);
+  if (options_.policy == CompensationPolicy::kMostDirect) computeNormals(xyz);
+  // Band by band (see bandRows): the cameras' projections and statuses of one band are reused for the next,
+  // so they stay in cache; only the inputs and FusedFrame's outputs stream through memory.
+  const int band = bandRows(xyz.height);
+  for (int r0 = 0; r0 < xyz.height; r0 += band) {
+    const int rows = std::min(band, xyz.height - r0);
+    const std::size_t i0 = static_cast<std::size_t>(r0) * static_cast<std::size_t>(xyz.width);
+    const std::ptrdiff_t k0 = static_cast<std::ptrdiff_t>(i0) * xyz.stride;
+    XyzView part = xyz;
+    part.x += k0;
+    part.y += k0;
+    part.z += k0;
+    part.height = rows;
+    for (std::size_t c = 0; c < nc; ++c) cams_[c].compute(part, options_.occlusion, images[c].data != nullptr);
+    colourRange(xyz, images, out, i0, part.size());
+  }
+}
 
+int Fuser::bandRows(int height) const {
+  // Only row scans split into bands: every row is scanned on its own, so a band of rows gives the same
+  // statuses as the whole frame. Column scans and the z-buffer (one buffer for the whole image) do not.
+  bool rows = options_.occlusion.method != OcclusionMethod::kZBuffer;
+  for (const CameraVisibility& cam : cams_) rows = rows && cam.plan().along_rows;
+  if (!rows || height <= 0) return std::max(height, 1);
+  if (options_.band_rows > 0) return std::min(options_.band_rows, height);
+  const std::size_t row_bytes = 13u * cams_.size() * static_cast<std::size_t>(rig_.tof.width);
+  if (row_bytes * static_cast<std::size_t>(height) <= kWholeFrameBytes) return height;
+  return static_cast<int>(std::clamp<std::size_t>(kBandBytes / row_bytes, 1, static_cast<std::size_t>(height)));
+}
+
+void Fuser::colourRange(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out, std::size_t i0,
+                        std::size_t n) {
+  const std::size_t nc = cams_.size();
+  const bool direct = options_.policy == CompensationPolicy::kMostDirect;
+  // Points i0 … i0 + n − 1 of the frame; the cameras hold the band's projections and statuses from index 0.
   // Pass 1, camera by camera (vectorizes): the visible and occluded bit masks. Absent cameras set no bits.
   // (n is a local: stores through uint8_t pointers may alias any member, so a member bound would be
   // reloaded every iteration and block vectorization.)
-  const std::size_t n = n_;
-  std::uint8_t* const vis_out = out.visible.data();
-  std::uint8_t* const occ_out = out.occluded.data();
+  std::uint8_t* const vis_out = out.visible.data() + i0;
+  std::uint8_t* const occ_out = out.occluded.data() + i0;
   std::fill(vis_out, vis_out + n, std::uint8_t{0});
   std::fill(occ_out, occ_out + n, std::uint8_t{0});
   for (std::size_t c = 0; c < nc; ++c) {
@@ -431,8 +464,8 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
 
   // Pass 2: the camera that colours each point, stored as its source (0 = none, c + 1 = camera c).
   const bool by_normal = direct && options_.compensate;
-  std::uint32_t* const rgba_out = out.rgba.data();
-  std::uint8_t* const src_out = out.source.data();
+  std::uint32_t* const rgba_out = out.rgba.data() + i0;
+  std::uint8_t* const src_out = out.source.data() + i0;
   if (!by_normal) {
     // src = pick[vis] + 1, computed with byte selects instead of a table lookup so that it vectorizes: with
     // compensation, the first camera in priority order whose bit is set (the selects run in reverse order, so
@@ -457,8 +490,9 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t vis = vis_out[i];
       int chosen = pick[vis];
-      if (vis && (nx_[i] != 0.0f || ny_[i] != 0.0f || nz_[i] != 0.0f)) {
-        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i) * xyz.stride;
+      const std::size_t g = i0 + i;  // frame index
+      if (vis && (nx_[g] != 0.0f || ny_[g] != 0.0f || nz_[g] != 0.0f)) {
+        const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(g) * xyz.stride;
         float best = -1.0f;
         chosen = -1;
         for (int c : order_) {
@@ -467,7 +501,7 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
           const float dx = static_cast<float>(o[0]) - xyz.x[k], dy = static_cast<float>(o[1]) - xyz.y[k],
                       dz = static_cast<float>(o[2]) - xyz.z[k];
           const float cosang =
-              std::abs(dx * nx_[i] + dy * ny_[i] + dz * nz_[i]) / std::sqrt(dx * dx + dy * dy + dz * dz);
+              std::abs(dx * nx_[g] + dy * ny_[g] + dz * nz_[g]) / std::sqrt(dx * dx + dy * dy + dz * dz);
           if (cosang > best) {
             best = cosang;
             chosen = c;

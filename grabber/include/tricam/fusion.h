@@ -31,6 +31,10 @@ struct FusionOptions {
   std::vector<bool> use_camera;
   /// false: no compensation — a point occluded in its primary camera gets no colour (paper case 2).
   bool compensate = true;
+  /// ToF rows fused at a time (0 = automatic, see Fuser::kWholeFrameBytes). Only when every camera scans rows
+  /// and the detector is not the z-buffer; otherwise the whole frame is one band. The result does not depend
+  /// on it.
+  int band_rows = 0;
 };
 
 /** \brief Per-frame output, one entry per ToF pixel. Allocated once (Fuser::allocate) and reused; the
@@ -47,12 +51,21 @@ struct FusedFrame {
  * one Fuser per thread. At most 8 colour cameras (bit masks are 8 bits). */
 class Fuser {
  public:
+  /** \brief With FusionOptions::band_rows = 0 the frame is fused whole when the cameras' projections and
+   * statuses (13 bytes per point and camera) take at most kWholeFrameBytes, else in bands of about
+   * kBandBytes of them. Measured with tricam-bench on the EPYC VM (1 MB L2): 176×144 with two cameras
+   * (660 KB) is fastest whole (bands of 8, 24 or 48 rows: 2–4 % slower); 640×480 (8 MB) takes 1.39 ms in bands
+   * of 8–48 rows against 1.62 ms whole. */
+  static constexpr std::size_t kWholeFrameBytes = 1u << 20, kBandBytes = 256u << 10;
+
   Fuser(const Rig& rig, const FusionOptions& options = {});
 
   const Rig& rig() const { return rig_; }
   const FusionOptions& options() const { return options_; }
   void setOptions(const FusionOptions& options);
   std::size_t size() const { return n_; }
+  /// Camera c's projector and scan plan. After fuse() its u(), v(), depth() and status() hold the last band
+  /// only (see FusionOptions::band_rows); FusedFrame has the whole frame's result.
   const CameraVisibility& camera(int c) const { return cams_[c]; }
 
   /// Sizes `out` for this rig (once; the vectors are reused across frames).
@@ -72,6 +85,11 @@ class Fuser {
 
  private:
   void computeNormals(const XyzView& xyz);
+  int bandRows(int height) const;
+  /// Visibility bits, source and colour of frame points [i0, i0 + n), whose projections and statuses the
+  /// cameras hold from index 0.
+  void colourRange(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out, std::size_t i0,
+                   std::size_t n);
 
   Rig rig_;
   FusionOptions options_;

@@ -54,3 +54,12 @@ add_subdirectory(view)
 add_subdirectory(calibrate)
 add_subdirectory(grabber)
 add_subdirectory(recognition)
+
+# Every kernel path on this machine: the suites that run the kernels again with the AVX2 and the SSE2 copies
+# (TRICAM_SIMD caps the level; on a CPU without AVX-512 or AVX2 they repeat a narrower path).
+foreach(suite core pcl middlebury)
+  foreach(level sse2 avx2)
+    add_test(NAME ${suite}.simd_${level} COMMAND tricam-test-${suite})
+    set_tests_properties(${suite}.simd_${level} PROPERTIES ENVIRONMENT TRICAM_SIMD=${level})
+  endforeach()
+endforeach()

@@ -230,7 +230,7 @@ inline PrepParams prepParams(const OcclusionParams& p, float sign, float footpri
 /// The keys and the depths with their neighbours are gathered into contiguous buffers first (NaN where a
 /// point has no neighbour, which makes the outlier comparisons false), the bits are then computed 4 at a time.
 template <bool kQuantize, int kStride>
-void prepPortable(const float* kp, const float* dp, std::ptrdiff_t stride_arg, int i0, int cn, int n,
+__attribute__((always_inline)) inline void prepPortable(const float* kp, const float* dp, std::ptrdiff_t stride_arg, int i0, int cn, int n,
                   const PrepParams& q, float last_key, Chunk& c) {
   const std::ptrdiff_t stride = kStride != 0 ? kStride : stride_arg;
   constexpr float nan = std::numeric_limits<float>::quiet_NaN();
@@ -505,6 +505,31 @@ TRICAM_OCCLUSION_AVX512 inline int markRunAvx512(std::uint8_t* st, int dir, cons
 #pragma GCC diagnostic pop
 #endif
 
+#if TRICAM_OCCLUSION_X86
+/// hiddenRunAvx512 with 8 lanes for the AVX2 copy of the portable scan (the same float operations).
+__attribute__((target("avx2"))) inline int hiddenRunAvx2(const Chunk& c, int x, int cn, const Segment& cur,
+                                                         const Segment* old, int nold, float m, float min_parallax) {
+  const __m256 min_par = _mm256_set1_ps(min_parallax);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  auto hides = [&](const Segment& g, __m256 k, __m256 par) __attribute__((target("avx2"))) {
+    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(k, _mm256_set1_ps(g.lo - m), _CMP_GT_OQ),
+                                        _mm256_cmp_ps(k, _mm256_set1_ps(g.hi + m), _CMP_LT_OQ));
+    return _mm256_movemask_ps(
+        _mm256_and_ps(inside, _mm256_cmp_ps(_mm256_sub_ps(_mm256_set1_ps(g.offset), par), min_par, _CMP_GT_OQ)));
+  };
+  for (; x < cn; x += 8) {
+    // Lanes past the chunk's buffers are not loaded (their valid bits are 0).
+    const __m256i in = _mm256_cmpgt_epi32(_mm256_set1_epi32(kChunk - x), lane);
+    const __m256 k = _mm256_maskload_ps(c.keys() + x, in), par = _mm256_maskload_ps(c.pars + x, in);
+    unsigned hidden = static_cast<unsigned>(hides(cur, k, par));
+    for (int s = 0; s < nold; ++s) hidden |= static_cast<unsigned>(hides(old[s], k, par));
+    const unsigned seen = bits16(c.valid, x) & 0xffu & ~hidden;
+    if (seen != 0) return std::min(x + __builtin_ctz(seen), cn);
+  }
+  return cn;
+}
+#endif
+
 /// Far-end points of an occluded run of `run` points.
 inline int farEnd(int dilation, float alpha, int run) {
   return dilation + static_cast<int>(std::floor(product(alpha, static_cast<float>(run)) + 0.5f));
@@ -547,7 +572,7 @@ struct ScanState {
 };
 
 /// The sequential scan over one chunk (cn points; `st` is the status of its point 0).
-template <int kStride, bool kAvx512>
+template <int kStride, bool kAvx512, bool kAvx2 = false>
 __attribute__((always_inline)) inline void scanChunk(ScanState& s, const Chunk& c, std::uint8_t* st,
                                                      std::ptrdiff_t stride_arg, int cn, const PrepParams& q,
                                                      const OcclusionParams& p) {
@@ -574,6 +599,14 @@ __attribute__((always_inline)) inline void scanChunk(ScanState& s, const Chunk& 
       if constexpr (kAvx512) {  // the run most likely goes on: test the following points 16 at a time
         const int f = hiddenRunAvx512(c, j + 1, cn, Segment{cur_lo, cur_hi, cur_off}, old, nold, m, min_parallax);
         run += markRunAvx512(st, kStride, c, j + 1, f);
+        j = f - 1;
+      } else if constexpr (kAvx2) {  // the same, 8 at a time, and the hidden points marked one by one
+        const int f = hiddenRunAvx2(c, j + 1, cn, Segment{cur_lo, cur_hi, cur_off}, old, nold, m, min_parallax);
+        for (int i = j + 1; i < f; ++i)
+          if (testBit(c.valid, i)) {
+            markOccluded(st[i * stride]);
+            ++run;
+          }
         j = f - 1;
       }
 #endif
@@ -660,18 +693,18 @@ TRICAM_OCCLUSION_AVX512 void improvedLineAvx512(const float* key, float sign, co
 }
 
 /// Every row of a width × height grid, scanned in direction kStride (one call for the grid: no dispatch and
-/// no call per row).
-template <bool kQuantize, int kStride>
-TRICAM_OCCLUSION_AVX512 void improvedRowsAvx512(const float* key, float sign, const float* depth,
-                                                std::uint8_t* status, int width, int height,
-                                                const OcclusionParams& p, float footprint) {
+/// no call per row), with the kernels of kAvx512 (true) or the portable ones; inlined into ISA-specific copies.
+template <bool kQuantize, int kStride, bool kAvx512, bool kAvx2 = false>
+__attribute__((always_inline)) inline void improvedRows(const float* key, float sign, const float* depth,
+                                                        std::uint8_t* status, int width, int height,
+                                                        const OcclusionParams& p, float footprint) {
   auto start = [&](int r) {
     const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * width;
     return kStride > 0 ? row : row + width - 1;
   };
   if (width > kChunk) {
     for (int r = 0; r < height; ++r)
-      improvedLineImpl<kQuantize, kStride, true>(key, sign, depth, status, start(r), kStride, width, p, footprint);
+      improvedLineImpl<kQuantize, kStride, kAvx512>(key, sign, depth, status, start(r), kStride, width, p, footprint);
     return;
   }
   // One chunk per row: the next row's pre-pass (vector work, independent of the scan) is issued before this
@@ -679,13 +712,30 @@ TRICAM_OCCLUSION_AVX512 void improvedRowsAvx512(const float* key, float sign, co
   const PrepParams q = prepParams(p, sign, footprint, depth);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   Chunk c[2];
-  if (height > 0) prepChunk<kQuantize, kStride, true>(key, depth, start(0), kStride, 0, width, width, q, nan, c[0]);
+  if (height > 0) prepChunk<kQuantize, kStride, kAvx512>(key, depth, start(0), kStride, 0, width, width, q, nan, c[0]);
   for (int r = 0; r < height; ++r) {
     if (r + 1 < height)
-      prepChunk<kQuantize, kStride, true>(key, depth, start(r + 1), kStride, 0, width, width, q, nan, c[(r + 1) & 1]);
+      prepChunk<kQuantize, kStride, kAvx512>(key, depth, start(r + 1), kStride, 0, width, width, q, nan,
+                                             c[(r + 1) & 1]);
     ScanState s;
-    scanChunk<kStride, true>(s, c[r & 1], status + start(r), kStride, width, q, p);
+    scanChunk<kStride, kAvx512, kAvx2>(s, c[r & 1], status + start(r), kStride, width, q, p);
   }
+}
+
+template <bool kQuantize, int kStride>
+TRICAM_OCCLUSION_AVX512 void improvedRowsAvx512(const float* key, float sign, const float* depth,
+                                                std::uint8_t* status, int width, int height,
+                                                const OcclusionParams& p, float footprint) {
+  improvedRows<kQuantize, kStride, true>(key, sign, depth, status, width, height, p, footprint);
+}
+
+/// The portable kernels compiled for AVX2 (wider auto-vectorized pre-pass; AVX2 implies no FMA, so the same
+/// float operations as the baseline copy).
+template <bool kQuantize, int kStride>
+__attribute__((target("avx2"))) void improvedRowsAvx2(const float* key, float sign, const float* depth,
+                                                      std::uint8_t* status, int width, int height,
+                                                      const OcclusionParams& p, float footprint) {
+  improvedRows<kQuantize, kStride, false, true>(key, sign, depth, status, width, height, p, footprint);
 }
 #endif
 
@@ -756,6 +806,14 @@ void detectOcclusionScan(const float* u, const float* v, const float* depth, std
     }
     if (plan.reverse) return improvedRowsAvx512<false, -1>(u, sign, depth, status, width, height, p, footprint);
     return improvedRowsAvx512<false, 1>(u, sign, depth, status, width, height, p, footprint);
+  }
+  if (plan.along_rows && p.method == OcclusionMethod::kImproved && detail::simdLevel() == 1) {
+    if (p.quantize) {
+      if (plan.reverse) return improvedRowsAvx2<true, -1>(u, sign, depth, status, width, height, p, footprint);
+      return improvedRowsAvx2<true, 1>(u, sign, depth, status, width, height, p, footprint);
+    }
+    if (plan.reverse) return improvedRowsAvx2<false, -1>(u, sign, depth, status, width, height, p, footprint);
+    return improvedRowsAvx2<false, 1>(u, sign, depth, status, width, height, p, footprint);
   }
 #endif
   if (plan.along_rows) {

@@ -354,7 +354,9 @@ TEST_F(FusionTest, BandsGiveTheWholeFrameResult) {
           whole = out;
           long occluded = 0;
           for (std::uint8_t o : out.occluded) occluded += o != 0;
-          if (method != OcclusionMethod::kNone) EXPECT_GT(occluded, 100) << toString(method);
+          if (method != OcclusionMethod::kNone) {
+            EXPECT_GT(occluded, 100) << toString(method);
+          }
           continue;
         }
         const std::string what = std::string(toString(method)) + " " + toString(policy) + " band " + std::to_string(band);

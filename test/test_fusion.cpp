@@ -23,6 +23,17 @@ using tricam_test::Scene;
 const std::uint32_t kRed = packRgba(255, 0, 0);
 const std::uint32_t kBlue = packRgba(0, 0, 255);
 
+/// `frames` fused frames of `xyz` and `images` through one Fuser (the last frame's result).
+FusedFrame fuseFrames(const Rig& rig, const FusionOptions& opt, const XyzView& xyz, const std::vector<ImageView>& images,
+                      int frames = 1) {
+  Fuser fuser(rig, opt);
+  FusedFrame out;
+  fuser.allocate(out);
+  fuser.checkInputs(xyz, images);
+  for (int f = 0; f < frames; ++f) fuser.fuse(xyz, images, out);
+  return out;
+}
+
 /// Point i of `xyz` projected into colour camera c of `rig` (the reference, point by point).
 void projectionOf(const Rig& rig, int c, const XyzView& xyz, std::size_t i, float& u, float& v) {
   const Projector pj(rig.cameras[c].model, rig.cameras[c].pose);
@@ -39,14 +50,7 @@ class FusionTest : public ::testing::Test {
     scene_ = nullptr;
   }
 
-  FusedFrame run(const FusionOptions& opt) {
-    Fuser fuser(scene_->rig, opt);
-    FusedFrame out;
-    fuser.allocate(out);
-    fuser.checkInputs(scene_->view(), scene_->imageViews());
-    fuser.fuse(scene_->view(), scene_->imageViews(), out);
-    return out;
-  }
+  FusedFrame run(const FusionOptions& opt) { return fuseFrames(scene_->rig, opt, scene_->view(), scene_->imageViews()); }
 
   static Scene* scene_;
 };
@@ -288,11 +292,7 @@ TEST_F(FusionTest, ColoursAreBilinearSamplesOfTheChosenCamera) {
           FusionOptions opt;
           opt.priority = priority;
           opt.compensate = compensate;
-          Fuser fuser(s.rig, opt);
-          FusedFrame out;
-          fuser.allocate(out);
-          fuser.checkInputs(s.view(), views);
-          fuser.fuse(s.view(), views, out);
+          const FusedFrame out = fuseFrames(s.rig, opt, s.view(), views);
           const std::vector<int> order = priority.empty() ? std::vector<int>{0, 1} : priority;
           int coloured = 0;
           for (std::size_t i = 0; i < s.size(); ++i) {
@@ -344,12 +344,7 @@ TEST_F(FusionTest, BandsGiveTheWholeFrameResult) {
         opt.occlusion.method = method;
         opt.policy = policy;
         opt.band_rows = band;
-        Fuser fuser(s.rig, opt);
-        FusedFrame out;
-        fuser.allocate(out);
-        fuser.checkInputs(s.view(), views);
-        fuser.fuse(s.view(), views, out);
-        fuser.fuse(s.view(), views, out);  // a second frame through the same workspaces
+        const FusedFrame out = fuseFrames(s.rig, opt, s.view(), views, 2);  // 2: the second through the same workspaces
         if (band == s.height) {
           whole = out;
           long occluded = 0;
@@ -433,11 +428,7 @@ TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
           views[c].channels = ch[c];
           views[c].step = step;
         }
-        Fuser fuser(rig);
-        FusedFrame out;
-        fuser.allocate(out);
-        fuser.checkInputs(s.view(), views);
-        fuser.fuse(s.view(), views, out);
+        const FusedFrame out = fuseFrames(rig, FusionOptions{}, s.view(), views);
         int coloured = 0, corner = 0;
         for (std::size_t i = 0; i < s.size(); ++i) {
           if (out.source[i] == 0) {

@@ -799,21 +799,15 @@ void detectOcclusionScan(const float* u, const float* v, const float* depth, std
                          int height, const ScanPlan& plan, const OcclusionParams& p, float footprint) {
   const float sign = plan.reverse ? -1.0f : 1.0f;
 #if TRICAM_OCCLUSION_X86
-  if (plan.along_rows && p.method == OcclusionMethod::kImproved && detail::simdLevel() >= 2) {
-    if (p.quantize) {
-      if (plan.reverse) return improvedRowsAvx512<true, -1>(u, sign, depth, status, width, height, p, footprint);
-      return improvedRowsAvx512<true, 1>(u, sign, depth, status, width, height, p, footprint);
-    }
-    if (plan.reverse) return improvedRowsAvx512<false, -1>(u, sign, depth, status, width, height, p, footprint);
-    return improvedRowsAvx512<false, 1>(u, sign, depth, status, width, height, p, footprint);
-  }
-  if (plan.along_rows && p.method == OcclusionMethod::kImproved && detail::simdLevel() == 1) {
-    if (p.quantize) {
-      if (plan.reverse) return improvedRowsAvx2<true, -1>(u, sign, depth, status, width, height, p, footprint);
-      return improvedRowsAvx2<true, 1>(u, sign, depth, status, width, height, p, footprint);
-    }
-    if (plan.reverse) return improvedRowsAvx2<false, -1>(u, sign, depth, status, width, height, p, footprint);
-    return improvedRowsAvx2<false, 1>(u, sign, depth, status, width, height, p, footprint);
+  if (plan.along_rows && p.method == OcclusionMethod::kImproved && detail::simdLevel() >= 1) {
+    using Rows = void (*)(const float*, float, const float*, std::uint8_t*, int, int, const OcclusionParams&, float);
+    // [AVX-512][quantize][reverse]
+    static constexpr Rows kRows[2][2][2] = {
+        {{improvedRowsAvx2<false, 1>, improvedRowsAvx2<false, -1>}, {improvedRowsAvx2<true, 1>, improvedRowsAvx2<true, -1>}},
+        {{improvedRowsAvx512<false, 1>, improvedRowsAvx512<false, -1>},
+         {improvedRowsAvx512<true, 1>, improvedRowsAvx512<true, -1>}}};
+    return kRows[detail::simdLevel() >= 2][p.quantize][plan.reverse](u, sign, depth, status, width, height, p,
+                                                                      footprint);
   }
 #endif
   if (plan.along_rows) {

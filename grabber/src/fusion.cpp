@@ -58,6 +58,7 @@ void Fuser::setOptions(const FusionOptions& options) {
                                 "; expected 0 (automatic) or a number of rows");
   options_ = options;
   order_ = order;
+  band_rows_ = bandRows(rig_.tof.height);
   for (CameraVisibility& cam : cams_) cam.reserve(n_, options_.occlusion);
 }
 
@@ -550,7 +551,7 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
   if (options_.policy == CompensationPolicy::kMostDirect) computeNormals(xyz);
   // Band by band (see bandRows): the cameras' projections and statuses of one band are reused for the next,
   // so they stay in cache; only the inputs and FusedFrame's outputs stream through memory.
-  const int band = bandRows(xyz.height);
+  const int band = band_rows_;  // xyz.height is the calibration's (checked above)
   for (int r0 = 0; r0 < xyz.height; r0 += band) {
     const int rows = std::min(band, xyz.height - r0);
     const std::size_t i0 = static_cast<std::size_t>(r0) * static_cast<std::size_t>(xyz.width);

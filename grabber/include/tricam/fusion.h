@@ -85,6 +85,7 @@ class Fuser {
 
  private:
   void computeNormals(const XyzView& xyz);
+  /// Rows per band for these options (set with them: it depends only on the rig and the options).
   int bandRows(int height) const;
   /// Visibility bits, source and colour of frame points [i0, i0 + n), whose projections and statuses the
   /// cameras hold from index 0.
@@ -96,6 +97,7 @@ class Fuser {
   std::size_t n_ = 0;
   std::vector<CameraVisibility> cams_;
   std::vector<int> order_;
+  int band_rows_ = 1;
   RayTable rays_;
   AlignedVector<float> nx_, ny_, nz_;
 };

@@ -17,8 +17,11 @@ target_link_libraries(tricam-test-view-render PRIVATE tricam_view tricam_pcl pcl
 target_compile_definitions(tricam-test-view-render PRIVATE TRICAM_VIEW_EXE="$<TARGET_FILE:tricam-view>"
                            TRICAM_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/render-tmp")
 add_dependencies(tricam-test-view-render tricam-view)
+# RESOURCE_LOCK xserver: the tests that start an X server run one at a time. Xvfb takes the first free display,
+# so a server another test starts could take the number ours just freed, and XvfbStartedAndStopped (whose
+# server's socket must be gone after the tool exits) would see that server's socket instead.
 gtest_discover_tests(tricam-test-view-render TEST_PREFIX "view.render." DISCOVERY_MODE PRE_TEST
-                     PROPERTIES TIMEOUT 120)
+                     PROPERTIES TIMEOUT 120 RESOURCE_LOCK xserver)
 
 # ---- bad input: each case is two tests, the exit status (WILL_FAIL) and the message
 set(VIEW_FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
@@ -69,4 +72,5 @@ add_test(NAME view.recording.left_view
 add_test(NAME view.recording.bad_frame
          COMMAND sh -c "$<TARGET_FILE:tricam-view> '${VIEW_REC}#7' --view grid --out '${CMAKE_CURRENT_BINARY_DIR}/rec_bad.png' 2>&1; exit 0")
 set_tests_properties(view.recording.grid view.recording.left_view view.recording.bad_frame PROPERTIES FIXTURES_REQUIRED view_recording)
+set_tests_properties(view.recording.left_view PROPERTIES RESOURCE_LOCK xserver)  # starts Xvfb (see above)
 set_tests_properties(view.recording.bad_frame PROPERTIES PASS_REGULAR_EXPRESSION "view_recording#7: the recording has 2 complete frame sets")

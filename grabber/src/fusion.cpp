@@ -541,6 +541,87 @@ __attribute__((target("avx2"))) void sampleAllAvx2(const SamplerTables& t, int c
 #pragma GCC diagnostic pop
 #endif
 
+/// What the status passes of Fuser::colourRange need for one frame.
+struct StatusPassPlan {
+  const std::uint8_t* status[8] = {};  ///< per camera, from the band's first point; null: no image this frame
+  int ncams = 0;
+  int select[8] = {};  ///< cameras that may colour, in the order their selects apply (the last one wins)
+  int nselect = 0;
+};
+
+constexpr std::size_t kStatusBlock = 2048;  ///< points per block: a block's masks stay in L1 for the selects
+
+/** \brief Passes 1 and 2 of Fuser::colourRange over points [0, n): the visible and occluded bit masks and,
+ * when `src` is not null, each point's source: 0, then for each camera of plan.select in turn, c + 1 where
+ * its visible bit is set. Block by block, so that the selects read masks still in L1. Byte loops that
+ * vectorize; the ISA copies below differ only in vector width (the results are integers). */
+__attribute__((always_inline)) inline void statusPassesBody(const StatusPassPlan& plan, std::uint8_t* vis,
+                                                            std::uint8_t* occ, std::uint8_t* src, std::size_t n) {
+  for (std::size_t i0 = 0; i0 < n; i0 += kStatusBlock) {
+    const std::size_t m = std::min(kStatusBlock, n - i0);
+    std::uint8_t* __restrict vo = vis + i0;
+    std::uint8_t* __restrict oo = occ + i0;
+    bool first = true;
+    for (int c = 0; c < plan.ncams; ++c) {
+      if (!plan.status[c]) continue;
+      const std::uint8_t* __restrict st = plan.status[c] + i0;
+      const auto bit = static_cast<std::uint8_t>(1u << c);
+      if (first) {
+        for (std::size_t i = 0; i < m; ++i) {
+          vo[i] = st[i] == kVisible ? bit : std::uint8_t{0};
+          oo[i] = st[i] == kOccluded ? bit : std::uint8_t{0};
+        }
+      } else {
+        for (std::size_t i = 0; i < m; ++i) {
+          vo[i] |= st[i] == kVisible ? bit : std::uint8_t{0};
+          oo[i] |= st[i] == kOccluded ? bit : std::uint8_t{0};
+        }
+      }
+      first = false;
+    }
+    if (first) {
+      std::memset(vo, 0, m);
+      std::memset(oo, 0, m);
+    }
+    if (!src) continue;
+    std::uint8_t* __restrict so = src + i0;
+    std::memset(so, 0, m);
+    for (int k = 0; k < plan.nselect; ++k) {
+      const auto bit = static_cast<std::uint8_t>(1u << plan.select[k]);
+      const auto t = static_cast<std::uint8_t>(plan.select[k] + 1);
+      for (std::size_t i = 0; i < m; ++i) so[i] = (vo[i] & bit) ? t : so[i];
+    }
+  }
+}
+
+void statusPassesBase(const StatusPassPlan& plan, std::uint8_t* vis, std::uint8_t* occ, std::uint8_t* src,
+                      std::size_t n) {
+  statusPassesBody(plan, vis, occ, src, n);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+TRICAM_TARGET_AVX2 void statusPassesAvx2(const StatusPassPlan& plan, std::uint8_t* vis, std::uint8_t* occ,
+                                         std::uint8_t* src, std::size_t n) {
+  statusPassesBody(plan, vis, occ, src, n);
+}
+TRICAM_TARGET_AVX512 void statusPassesAvx512(const StatusPassPlan& plan, std::uint8_t* vis, std::uint8_t* occ,
+                                             std::uint8_t* src, std::size_t n) {
+  statusPassesBody(plan, vis, occ, src, n);
+}
+#endif
+
+/// statusPassesBody on the widest instruction set allowed (detail::simdLevel).
+void statusPasses(const StatusPassPlan& plan, std::uint8_t* vis, std::uint8_t* occ, std::uint8_t* src,
+                  std::size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  switch (detail::simdLevel()) {
+    case 2: statusPassesAvx512(plan, vis, occ, src, n); return;
+    case 1: statusPassesAvx2(plan, vis, occ, src, n); return;
+    default: break;
+  }
+#endif
+  statusPassesBase(plan, vis, occ, src, n);
+}
+
 }  // namespace
 
 void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out) {
@@ -583,25 +664,6 @@ void Fuser::colourRange(const XyzView& xyz, const std::vector<ImageView>& images
   const std::size_t nc = cams_.size();
   const bool direct = options_.policy == CompensationPolicy::kMostDirect;
   // Points i0 … i0 + n − 1 of the frame; the cameras hold the band's projections and statuses from index 0.
-  // Pass 1, camera by camera (vectorizes): the visible and occluded bit masks. Absent cameras set no bits.
-  // (n is a local: stores through uint8_t pointers may alias any member, so a member bound would be
-  // reloaded every iteration and block vectorization.)
-  std::uint8_t* const vis_out = out.visible.data() + i0;
-  std::uint8_t* const occ_out = out.occluded.data() + i0;
-  std::fill(vis_out, vis_out + n, std::uint8_t{0});
-  std::fill(occ_out, occ_out + n, std::uint8_t{0});
-  for (std::size_t c = 0; c < nc; ++c) {
-    if (!images[c].data) continue;
-    const std::uint8_t* __restrict st = cams_[c].status().data();
-    std::uint8_t* __restrict vo = vis_out;
-    std::uint8_t* __restrict oo = occ_out;
-    const std::uint8_t bit = static_cast<std::uint8_t>(1u << c);
-    for (std::size_t i = 0; i < n; ++i) {
-      vo[i] |= st[i] == kVisible ? bit : std::uint8_t{0};
-      oo[i] |= st[i] == kOccluded ? bit : std::uint8_t{0};
-    }
-  }
-
   // The camera that colours a point under kPrimary (or without compensation) depends only on its visible
   // mask: tabulate it once per frame. Without compensation only the first present camera in priority order
   // may colour; with it, the first camera in priority order that sees the point.
@@ -627,31 +689,27 @@ void Fuser::colourRange(const XyzView& xyz, const std::vector<ImageView>& images
     pick[m] = static_cast<std::int8_t>(chosen);
   }
 
-  // Pass 2: the camera that colours each point, stored as its source (0 = none, c + 1 = camera c).
+  // Passes 1 and 2 (statusPasses): the visible and occluded bit masks (absent cameras set no bits) and,
+  // unless the normals decide, the camera that colours each point, stored as its source (0 = none,
+  // c + 1 = camera c): pick[vis] + 1, computed with byte selects so that it vectorizes. With compensation,
+  // the first camera in priority order whose bit is set (the selects run in reverse order, so the first
+  // listed camera is applied last); without, only the first present camera, if it sees the point.
   const bool by_normal = direct && options_.compensate;
+  std::uint8_t* const vis_out = out.visible.data() + i0;
+  std::uint8_t* const occ_out = out.occluded.data() + i0;
   std::uint32_t* const rgba_out = out.rgba.data() + i0;
   std::uint8_t* const src_out = out.source.data() + i0;
-  if (!by_normal) {
-    // src = pick[vis] + 1, computed with byte selects instead of a table lookup so that it vectorizes: with
-    // compensation, the first camera in priority order whose bit is set (the selects run in reverse order, so
-    // the first listed camera is applied last); without, only the first present camera, if it sees the point.
-    std::uint8_t* __restrict so = src_out;
-    const std::uint8_t* __restrict vi = vis_out;
-    std::fill(so, so + n, std::uint8_t{0});
-    if (!options_.compensate) {
-      if (first_present >= 0) {
-        const auto bit = static_cast<std::uint8_t>(1u << first_present);
-        const auto t = static_cast<std::uint8_t>(first_present + 1);
-        for (std::size_t i = 0; i < n; ++i) so[i] = (vi[i] & bit) ? t : std::uint8_t{0};
-      }
-    } else {
-      for (auto it = order_.rbegin(); it != order_.rend(); ++it) {
-        const auto bit = static_cast<std::uint8_t>(1u << *it);
-        const auto t = static_cast<std::uint8_t>(*it + 1);
-        for (std::size_t i = 0; i < n; ++i) so[i] = (vi[i] & bit) ? t : so[i];
-      }
-    }
+  StatusPassPlan plan;
+  plan.ncams = static_cast<int>(nc);
+  for (std::size_t c = 0; c < nc; ++c) plan.status[c] = images[c].data ? cams_[c].status().data() : nullptr;
+  if (!options_.compensate) {
+    if (first_present >= 0) plan.select[plan.nselect++] = first_present;
   } else {
+    for (auto it = order_.rbegin(); it != order_.rend(); ++it)
+      if (images[*it].data) plan.select[plan.nselect++] = *it;
+  }
+  statusPasses(plan, vis_out, occ_out, by_normal ? nullptr : src_out, n);
+  if (by_normal) {
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t vis = vis_out[i];
       int chosen = pick[vis];

@@ -157,8 +157,12 @@ TEST(Projector, BatchIsBitIdenticalToProjectPoint) {
   // A camera 1 m in front of the ToF: a good part of the valid points is behind it (kOutside, NaN pixel).
   const Pose ahead = Pose::fromRvecTvec({0.01, -0.02, 0.015}, {0.06, -0.01, -1.0});
   const CameraModel distorted = colourModel();
-  for (int c = 0; c < 4; ++c) {
-    const Projector proj(c & 1 ? undistorted : distorted, c & 2 ? ahead : pose);
+  CameraModel no_k3 = colourModel();  // the batch's radial polynomial without the k3 term
+  no_k3.dist[4] = 0.0;
+  ASSERT_NE(distorted.dist[4], 0.0);
+  const CameraModel* models[3] = {&distorted, &undistorted, &no_k3};
+  for (int c = 0; c < 6; ++c) {
+    const Projector proj(*models[c % 3], c >= 3 ? ahead : pose);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> dxy(-1.5f, 1.5f), dz(-0.5f, 4.0f), pick(0.0f, 1.0f);
     const int n = 1000 + 3;  // two internal chunks of 512, the second one partial
@@ -207,7 +211,7 @@ TEST(Projector, BatchIsBitIdenticalToProjectPoint) {
         proj.project(part, u.data(), v.data(), zc.data(), st.data());
         int behind = 0;  // valid points with zc ≤ 1e-6
         for (int i = 0; i < len; ++i) behind += st[i] == kOutside && zc[i] <= 1e-6f;
-        if (c & 2 && len == n) {
+        if (c >= 3 && len == n) {
           EXPECT_GT(behind, 100);
         }
         for (int i = 0; i < len; ++i) {

@@ -19,11 +19,19 @@ namespace {
 __attribute__((always_inline)) inline float radialFactor(float r2, float k1, float k2, float k3) {
   return 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
 }
+/// radialFactor without the k3 term: the same bits when k3 = 0 and r2 is finite (r2 · k3 is then a zero,
+/// and adding a zero to k2 gives k2), which is all the batch needs, since a non-finite r2 gives no pixel.
+__attribute__((always_inline)) inline float radialFactorNoK3(float r2, float k1, float k2) {
+  return 1.0f + r2 * (k1 + r2 * k2);
+}
+/// The tangential terms factored: x_d = x (radial + 2 p1 y + 2 p2 x) + p2 r², y_d = y (same bracket) + p1 r²,
+/// which equals Brown–Conrady's x·radial + 2 p1 x y + p2 (r² + 2 x²), y·radial + p1 (r² + 2 y²) + 2 p2 x y,
+/// with 10 float operations instead of 17 (2 p1 and 2 p2 are exact).
 __attribute__((always_inline)) inline void distortWithRadial(float xn, float yn, float r2, float radial, float p1,
                                                              float p2, float& xd, float& yd) {
-  const float xy2 = 2.0f * xn * yn;
-  xd = xn * radial + p1 * xy2 + p2 * (r2 + 2.0f * xn * xn);
-  yd = yn * radial + p1 * (r2 + 2.0f * yn * yn) + p2 * xy2;
+  const float bracket = radial + (2.0f * p1) * yn + (2.0f * p2) * xn;
+  xd = xn * bracket + p2 * r2;
+  yd = yn * bracket + p1 * r2;
 }
 __attribute__((always_inline)) inline void distort(float xn, float yn, float r2, float k1, float k2, float k3, float p1,
                                                    float p2, float& xd, float& yd) {
@@ -104,7 +112,7 @@ inline bool finite(float a) { return std::fabs(a) <= FLT_MAX; }  // false for ±
  * every vector of the arithmetic loops holds one float per lane. */
 constexpr std::ptrdiff_t kChunk = 512;
 
-template <bool kDistorted, std::ptrdiff_t kStride>
+template <bool kDistorted, bool kK3, std::ptrdiff_t kStride>
 __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, const float* xs, const float* ys,
                                                         const float* zs, std::ptrdiff_t stride, std::ptrdiff_t n,
                                                         float* __restrict u, float* __restrict v,
@@ -138,7 +146,7 @@ __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, 
       const float xn = xnb[i], yn = ynb[i];
       const float r2 = xn * xn + yn * yn;
       r2b[i] = r2;
-      radb[i] = radialFactor(r2, k1, k2, k3);
+      radb[i] = kK3 ? radialFactor(r2, k1, k2, k3) : radialFactorNoK3(r2, k1, k2);
     }
   }
   // Pass 3: distortion terms, pixel, image test, selects and status.
@@ -161,33 +169,39 @@ __attribute__((always_inline)) inline void projectChunk(const ProjectConsts& P, 
   for (std::ptrdiff_t i = 0; i < n; ++i) status[i] = static_cast<std::uint8_t>(st[i]);  // pass 4
 }
 
-template <bool kDistorted, std::ptrdiff_t kStride>
+template <bool kDistorted, bool kK3, std::ptrdiff_t kStride>
 __attribute__((always_inline)) inline void projectRange(const ProjectConsts& P, const XyzView& pts, float* u, float* v,
                                                         float* zc, std::uint8_t* status) {
   const auto n = static_cast<std::ptrdiff_t>(pts.size());
   const std::ptrdiff_t s = pts.stride;
   for (std::ptrdiff_t i0 = 0; i0 < n; i0 += kChunk) {
     const std::ptrdiff_t m = std::min(kChunk, n - i0);
-    projectChunk<kDistorted, kStride>(P, pts.x + i0 * s, pts.y + i0 * s, pts.z + i0 * s, s, m, u + i0, v + i0,
+    projectChunk<kDistorted, kK3, kStride>(P, pts.x + i0 * s, pts.y + i0 * s, pts.z + i0 * s, s, m, u + i0, v + i0,
                                       zc + i0, status + i0);
   }
 }
 
 /// The whole batch for one instruction set: every template case inlined into one function, which the
-/// target attribute then compiles for that ISA.
+/// target attribute then compiles for that ISA. A calibration with k3 = 0 (the usual one: Bouguet's toolbox
+/// and many OpenCV users fix it) takes the radial polynomial without that term, which gives the same bits.
 #define TRICAM_PROJECT_ALL(NAME, ATTR)                                                                      \
   ATTR void NAME(const ProjectConsts& P, bool distorted, const XyzView& pts, float* u, float* v, float* zc, \
                  std::uint8_t* status) {                                                                    \
-    if (distorted) {                                                                                        \
+    if (distorted && P.k3 != 0.0f) {                                                                        \
       if (pts.stride == 1)                                                                                  \
-        projectRange<true, 1>(P, pts, u, v, zc, status);                                                    \
+        projectRange<true, true, 1>(P, pts, u, v, zc, status);                                              \
       else                                                                                                  \
-        projectRange<true, 0>(P, pts, u, v, zc, status);                                                    \
+        projectRange<true, true, 0>(P, pts, u, v, zc, status);                                              \
+    } else if (distorted) {                                                                                 \
+      if (pts.stride == 1)                                                                                  \
+        projectRange<true, false, 1>(P, pts, u, v, zc, status);                                             \
+      else                                                                                                  \
+        projectRange<true, false, 0>(P, pts, u, v, zc, status);                                             \
     } else {                                                                                                \
       if (pts.stride == 1)                                                                                  \
-        projectRange<false, 1>(P, pts, u, v, zc, status);                                                   \
+        projectRange<false, false, 1>(P, pts, u, v, zc, status);                                            \
       else                                                                                                  \
-        projectRange<false, 0>(P, pts, u, v, zc, status);                                                   \
+        projectRange<false, false, 0>(P, pts, u, v, zc, status);                                            \
     }                                                                                                       \
   }
 

@@ -455,22 +455,62 @@ void referenceImprovedLine(const float* key, float sign, const float* depth, std
   }
 }
 
+/// Random parameters of the improved detector (every option, including quantize, tolerance and the guard).
+OcclusionParams randomImprovedParams(std::mt19937& rng, float* footprint) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  OcclusionParams p;
+  p.method = OcclusionMethod::kImproved;
+  p.alpha = unit(rng) < 0.5f ? 0.0f : unit(rng);
+  p.dilation = static_cast<int>(unit(rng) * 3);
+  p.margin = unit(rng) < 0.2f ? 0.0f : unit(rng);
+  p.min_parallax = unit(rng) * 2.0f;
+  p.quantize = unit(rng) < 0.25f;
+  p.connect = 0.5f + unit(rng) * 2.5f;
+  p.tolerance = unit(rng) < 0.2f ? 0.0f : unit(rng) * 0.2f;
+  p.outlier_guard = unit(rng) < 0.3f ? 0.0f : unit(rng) * 0.3f;
+  *footprint = 0.5f + unit(rng) * 4.0f;
+  return p;
+}
+
+/** \brief Fills line points i = 0 … n − 1 at index start + i·stride of key, depth and st with a surface
+ * profile: piecewise planes at random disparities, noise, dropouts (NaN and infinite keys, NaN depths), near
+ * outliers, sawtooth stretches (many short segments, beyond the 32 kept) and exact repeats; `style` picks the
+ * sawtooth and one-segment-per-point variants. Reversed lines (stride < 0) carry negated keys (sign −1). */
+void fillRandomLine(std::mt19937& rng, int style, int n, std::ptrdiff_t start, std::ptrdiff_t stride,
+                    float footprint, float* key, float* depth, std::uint8_t* st) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  float disparity = 0.0f;
+  const float noise = unit(rng) < 0.5f ? 0.0f : unit(rng) * 0.5f;
+  for (int i = 0; i < n; ++i) {
+    if (unit(rng) < 0.05f) disparity = (unit(rng) - 0.3f) * 20.0f;
+    float k = footprint * static_cast<float>(i) + disparity + noise * (unit(rng) - 0.5f);
+    if (style % 7 == 3 && i % 4 == 0) k -= 3.0f * footprint;  // sawtooth
+    if (style % 11 == 5) {  // one segment per point (jumps > connect), then back over the oldest ones
+      const int half = std::min(n / 2, 40);
+      k = i < half ? 4.0f * footprint * static_cast<float>(i) : 4.0f * footprint * static_cast<float>(i - half);
+    }
+    float d = 3.0f / (1.0f + std::max(disparity, -0.5f) * 0.1f);
+    const float r = unit(rng);
+    if (r < 0.03f) k = kNaN;
+    else if (r < 0.04f) k = std::numeric_limits<float>::infinity();
+    else if (r < 0.06f) d *= 0.5f;  // a near outlier
+    else if (r < 0.07f) d = kNaN;
+    else if (r < 0.09f && i > 0) k = key[start + (i - 1) * stride] * (stride < 0 ? -1.0f : 1.0f);
+    const std::ptrdiff_t idx = start + i * stride;
+    key[idx] = stride < 0 ? -k : k;
+    depth[idx] = d;
+    const float s = unit(rng);
+    st[idx] = s < 0.85f ? kVisible : s < 0.9f ? kOutside : s < 0.95f ? kNoDepth : kOccluded;
+  }
+}
+
 TEST(ImprovedOcclusion, MatchesReferenceImplementation) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   int occluded_total = 0, lines = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    OcclusionParams p;
-    p.method = OcclusionMethod::kImproved;
-    p.alpha = unit(rng) < 0.5f ? 0.0f : unit(rng);
-    p.dilation = static_cast<int>(unit(rng) * 3);
-    p.margin = unit(rng) < 0.2f ? 0.0f : unit(rng);
-    p.min_parallax = unit(rng) * 2.0f;
-    p.quantize = unit(rng) < 0.25f;
-    p.connect = 0.5f + unit(rng) * 2.5f;
-    p.tolerance = unit(rng) < 0.2f ? 0.0f : unit(rng) * 0.2f;
-    p.outlier_guard = unit(rng) < 0.3f ? 0.0f : unit(rng) * 0.3f;
-    const float footprint = 0.5f + unit(rng) * 4.0f;
+    float footprint = 1.0f;
+    const OcclusionParams p = randomImprovedParams(rng, &footprint);
     // Lengths across the kernel's chunk size (256), short lines and a single point.
     const int lengths[] = {1, 2, 3, 17, 176, 255, 256, 257, 640, 1000};
     const int n = lengths[trial % 10];
@@ -478,33 +518,9 @@ TEST(ImprovedOcclusion, MatchesReferenceImplementation) {
     const std::ptrdiff_t stride = stride_choice == 0 ? 1 : stride_choice == 1 ? -1 : 5;
     const std::ptrdiff_t span = (n - 1) * (stride < 0 ? -stride : stride) + 1;
     const std::ptrdiff_t start = stride < 0 ? span - 1 : 0;
-    // A surface profile: piecewise planes at random disparities, noise, dropouts, outliers, sawtooth
-    // stretches (many short segments, beyond the 32 kept) and exact repeats.
     std::vector<float> key(span, 1e6f), depth(span, 2.0f);
     std::vector<std::uint8_t> st(span, kVisible), ref(span);
-    float disparity = 0.0f;
-    const float noise = unit(rng) < 0.5f ? 0.0f : unit(rng) * 0.5f;
-    for (int i = 0; i < n; ++i) {
-      if (unit(rng) < 0.05f) disparity = (unit(rng) - 0.3f) * 20.0f;
-      float k = footprint * static_cast<float>(i) + disparity + noise * (unit(rng) - 0.5f);
-      if (trial % 7 == 3 && i % 4 == 0) k -= 3.0f * footprint;  // sawtooth
-      if (trial % 11 == 5) {  // one segment per point (jumps > connect), then back over the oldest ones
-        const int half = std::min(n / 2, 40);
-        k = i < half ? 4.0f * footprint * static_cast<float>(i) : 4.0f * footprint * static_cast<float>(i - half);
-      }
-      float d = 3.0f / (1.0f + std::max(disparity, -0.5f) * 0.1f);
-      const float r = unit(rng);
-      if (r < 0.03f) k = kNaN;
-      else if (r < 0.04f) k = std::numeric_limits<float>::infinity();
-      else if (r < 0.06f) d *= 0.5f;  // a near outlier
-      else if (r < 0.07f) d = kNaN;
-      else if (r < 0.09f && i > 0) k = key[start + (i - 1) * stride] * (stride < 0 ? -1.0f : 1.0f);
-      const std::ptrdiff_t idx = start + i * stride;
-      key[idx] = stride < 0 ? -k : k;  // reversed lines carry negated keys (sign −1)
-      depth[idx] = d;
-      const float s = unit(rng);
-      st[idx] = s < 0.85f ? kVisible : s < 0.9f ? kOutside : s < 0.95f ? kNoDepth : kOccluded;
-    }
+    fillRandomLine(rng, trial, n, start, stride, footprint, key.data(), depth.data(), st.data());
     ref = st;
     const float sign = stride < 0 ? -1.0f : 1.0f;
     const float* dp = unit(rng) < 0.1f ? nullptr : depth.data();
@@ -515,6 +531,43 @@ TEST(ImprovedOcclusion, MatchesReferenceImplementation) {
     ++lines;
   }
   EXPECT_GT(occluded_total, lines);  // the lines do exercise the detector
+}
+
+// detectOcclusionScan over whole grids takes the row kernels (one call for all rows, the next row's pre-pass
+// issued before this row's scan; AVX2 and AVX-512 pre-passes of their own), which detectOcclusionLine does
+// not. Every row must still be the reference's line. CTest runs this at every SIMD level.
+TEST(ImprovedOcclusion, GridRowsMatchReferenceImplementation) {
+  std::mt19937 rng(77);
+  int occluded_total = 0, rows_total = 0;
+  for (int trial = 0; trial < 240; ++trial) {
+    float footprint = 1.0f;
+    const OcclusionParams p = randomImprovedParams(rng, &footprint);
+    // Widths around the pre-passes' blocks (8, 16) and chunk (256), the SR4000's 176, and a row of one.
+    const int widths[] = {1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 176, 255, 256, 257, 300};
+    const int w = widths[trial % 16], h = 1 + trial % 4;
+    const bool reverse = (trial / 16) % 2 == 1;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    std::vector<float> u(n), v(n, 0.0f), depth(n), key(n);
+    std::vector<std::uint8_t> st(n), ref(n);
+    for (int r = 0; r < h; ++r) {  // the profile along the scan: u falls along memory for a reversed scan
+      const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * w;
+      fillRandomLine(rng, trial + r, w, reverse ? row + w - 1 : row, reverse ? -1 : 1, footprint, u.data(),
+                     depth.data(), st.data());
+    }
+    ref = st;
+    const float* dp = trial % 10 == 9 ? nullptr : depth.data();
+    detectOcclusionScan(u.data(), v.data(), dp, st.data(), w, h, ScanPlan{true, reverse}, p, footprint);
+    const float sign = reverse ? -1.0f : 1.0f;
+    for (int r = 0; r < h; ++r) {
+      const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * w;
+      referenceImprovedLine(u.data(), sign, dp, ref.data(), reverse ? row + w - 1 : row, reverse ? -1 : 1, w, p,
+                            footprint);
+    }
+    ASSERT_EQ(st, ref) << "trial " << trial << " width " << w << " rows " << h << (reverse ? " reversed" : "");
+    for (auto s : st) occluded_total += s == kOccluded;
+    rows_total += h;
+  }
+  EXPECT_GT(occluded_total, rows_total);  // the rows do exercise the detector
 }
 
 TEST(OcclusionParams, ValidateAndParse) {

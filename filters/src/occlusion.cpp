@@ -117,7 +117,8 @@ void paperLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_
 //   a key at or beyond top + margin cannot be hidden and skips the test (the common, in-order case).
 // - Code paths, chosen at run time (simdLevel; TRICAM_SIMD=sse2 forces the portable one):
 //   * portable (any stride, SSE2): keys and depths are gathered into contiguous buffers, the masks are
-//     computed 4 points per compare (movemask);
+//     computed 4 points per compare (movemask); its AVX2 copy (detectOcclusionScan's rows) takes a pre-pass
+//     of its own, 8 points per block in the AVX-512 pre-pass's manner (prepAvx2);
 //   * AVX-512 (rows, stride ±1): the pre-pass takes 16 points per block (a reversed row is loaded forwards
 //     and its lanes permuted; a point's row neighbours come from the neighbouring blocks; blocks away from
 //     the row's ends need no lane masks), and the scan, compiled for AVX-512 as well, takes the stretch

@@ -531,6 +531,23 @@ __attribute__((target("avx2"))) inline int hiddenRunAvx2(const Chunk& c, int x, 
 }
 #endif
 
+#if TRICAM_OCCLUSION_X86
+/// rangeMax with 8 lanes for the AVX2 scan ([a, a + 8) and [b − 8, b) overlap as needed; max is exact).
+__attribute__((target("avx2"))) inline float rangeMaxAvx2(const float* pars, int a, int b) {
+  if (b - a < 8) {
+    float r = pars[a];
+    for (++a; a < b; ++a) r = std::max(r, pars[a]);
+    return r;
+  }
+  __m256 m = _mm256_max_ps(_mm256_loadu_ps(pars + a), _mm256_loadu_ps(pars + b - 8));
+  for (a += 8; a < b - 8; a += 8) m = _mm256_max_ps(m, _mm256_loadu_ps(pars + a));
+  __m128 h = _mm_max_ps(_mm256_castps256_ps128(m), _mm256_extractf128_ps(m, 1));
+  h = _mm_max_ps(h, _mm_movehl_ps(h, h));
+  h = _mm_max_ss(h, _mm_shuffle_ps(h, h, 1));
+  return _mm_cvtss_f32(h);
+}
+#endif
+
 /// Far-end points of an occluded run of `run` points.
 inline int farEnd(int dilation, float alpha, int run) {
   return dilation + static_cast<int>(std::floor(product(alpha, static_cast<float>(run)) + 0.5f));
@@ -768,6 +785,8 @@ __attribute__((always_inline)) inline void scanChunk(ScanState& s, const Chunk& 
 #if TRICAM_OCCLUSION_X86
         if constexpr (kAvx512)
           cur_off = std::max(cur_off, rangeMaxAvx512(c.pars, j + 1, e));
+        else if constexpr (kAvx2)
+          cur_off = std::max(cur_off, rangeMaxAvx2(c.pars, j + 1, e));
         else
 #endif
           cur_off = std::max(cur_off, rangeMax(c.pars, j + 1, e));

@@ -661,34 +661,45 @@ TRICAM_OCCLUSION_AVX2 inline void prepAvx2(const float* line_key, const float* l
 }
 #endif
 
+#if TRICAM_OCCLUSION_X86
+/// The row pre-pass kLanes wide (16: prepAvx512, 8: prepAvx2) for one guard and tolerance case.
+template <int kLanes, bool kQuantize, bool kGuard, bool kTolerance>
+__attribute__((always_inline)) inline void prepRowCase(const float* line_key, const float* line_depth, int dir,
+                                                       int i0, int cn, int n, const PrepParams& q, float last_key,
+                                                       Chunk& c) {
+  if constexpr (kLanes == 16)
+    prepAvx512<kQuantize, kGuard, kTolerance>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+  else
+    prepAvx2<kQuantize, kGuard, kTolerance>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+}
+
+/// The row pre-pass kLanes wide, its guard and tolerance cases picked from the parameters (`line_depth` may be
+/// null when the guard is off).
+template <int kLanes, bool kQuantize>
+__attribute__((always_inline)) inline void prepRow(const float* line_key, const float* line_depth, int dir, int i0,
+                                                   int cn, int n, const PrepParams& q, float last_key, Chunk& c) {
+  const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
+  if (q.guard && !tolerance)
+    prepRowCase<kLanes, kQuantize, true, false>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+  else if (q.guard)
+    prepRowCase<kLanes, kQuantize, true, true>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+  else if (!tolerance)
+    prepRowCase<kLanes, kQuantize, false, false>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+  else
+    prepRowCase<kLanes, kQuantize, false, true>(line_key, line_depth, dir, i0, cn, n, q, last_key, c);
+}
+#endif
+
 /// Pre-pass of the chunk of cn points starting at line point i0 (line: `start`, `stride`, n points).
 template <bool kQuantize, int kStride, bool kAvx512, bool kAvx2 = false>
 __attribute__((always_inline)) inline void prepChunk(const float* key, const float* depth, std::ptrdiff_t start,
                                                      std::ptrdiff_t stride, int i0, int cn, int n,
                                                      const PrepParams& q, float last_key, Chunk& c) {
 #if TRICAM_OCCLUSION_X86
-  if constexpr (kAvx512) {
-    const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
-    if (q.guard && !tolerance)
-      prepAvx512<kQuantize, true, false>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-    else if (q.guard)
-      prepAvx512<kQuantize, true, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-    else if (!tolerance)
-      prepAvx512<kQuantize, false, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
-    else
-      prepAvx512<kQuantize, false, true>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
-    return;
-  }
-  if constexpr (kAvx2 && (kStride == 1 || kStride == -1)) {
-    const bool tolerance = !(q.m >= 0.0f && q.tolerance >= 0.0f);
-    if (q.guard && !tolerance)
-      prepAvx2<kQuantize, true, false>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-    else if (q.guard)
-      prepAvx2<kQuantize, true, true>(key + start, depth + start, kStride, i0, cn, n, q, last_key, c);
-    else if (!tolerance)
-      prepAvx2<kQuantize, false, false>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
-    else
-      prepAvx2<kQuantize, false, true>(key + start, nullptr, kStride, i0, cn, n, q, last_key, c);
+  constexpr bool kRow = kStride == 1 || kStride == -1;
+  if constexpr (kRow && (kAvx512 || kAvx2)) {
+    const float* const line_depth = q.guard ? depth + start : nullptr;  // (the guard needs a depth)
+    prepRow<kAvx512 ? 16 : 8, kQuantize>(key + start, line_depth, kStride, i0, cn, n, q, last_key, c);
     return;
   }
 #endif

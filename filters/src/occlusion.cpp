@@ -532,8 +532,10 @@ __attribute__((target("avx2"))) inline int hiddenRunAvx2(const Chunk& c, int x, 
 #endif
 
 #if TRICAM_OCCLUSION_X86
+#define TRICAM_OCCLUSION_AVX2 __attribute__((target("avx2")))  // as improvedRowsAvx2, so that these inline
+
 /// rangeMax with 8 lanes for the AVX2 scan ([a, a + 8) and [b − 8, b) overlap as needed; max is exact).
-__attribute__((target("avx2"))) inline float rangeMaxAvx2(const float* pars, int a, int b) {
+TRICAM_OCCLUSION_AVX2 inline float rangeMaxAvx2(const float* pars, int a, int b) {
   if (b - a < 8) {
     float r = pars[a];
     for (++a; a < b; ++a) r = std::max(r, pars[a]);
@@ -554,8 +556,6 @@ inline int farEnd(int dilation, float alpha, int run) {
 }
 
 #if TRICAM_OCCLUSION_X86
-#define TRICAM_OCCLUSION_AVX2 __attribute__((target("avx2")))  // as improvedRowsAvx2, so that it inlines
-
 /// Points e … e + 7 of a row (`line` points at its point 0, `dir` = ±1 its step in memory), of which the first
 /// `count` exist (e ≥ 0); the other lanes are 0 and are not read.
 TRICAM_OCCLUSION_AVX2 inline __m256 loadPoints8(const float* line, int dir, int e, int count) {
@@ -659,9 +659,7 @@ TRICAM_OCCLUSION_AVX2 inline void prepAvx2(const float* line_key, const float* l
     in_order_bytes[b] = static_cast<unsigned char>(in_order);
   }
 }
-#endif
 
-#if TRICAM_OCCLUSION_X86
 /// The row pre-pass kLanes wide (16: prepAvx512, 8: prepAvx2) for one guard and tolerance case.
 template <int kLanes, bool kQuantize, bool kGuard, bool kTolerance>
 __attribute__((always_inline)) inline void prepRowCase(const float* line_key, const float* line_depth, int dir,

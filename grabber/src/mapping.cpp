@@ -176,8 +176,8 @@ __attribute__((always_inline)) inline void projectRange(const ProjectConsts& P, 
   const std::ptrdiff_t s = pts.stride;
   for (std::ptrdiff_t i0 = 0; i0 < n; i0 += kChunk) {
     const std::ptrdiff_t m = std::min(kChunk, n - i0);
-    projectChunk<kDistorted, kK3, kStride>(P, pts.x + i0 * s, pts.y + i0 * s, pts.z + i0 * s, s, m, u + i0, v + i0,
-                                      zc + i0, status + i0);
+    projectChunk<kDistorted, kK3, kStride>(P, pts.x + i0 * s, pts.y + i0 * s, pts.z + i0 * s, s, m, u + i0,
+                                           v + i0, zc + i0, status + i0);
   }
 }
 

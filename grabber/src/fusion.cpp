@@ -393,7 +393,10 @@ __attribute__((target("avx2"), always_inline)) inline void fetchAvx2(const Sampl
   const __m256 one = _mm256_set1_ps(1.0f);
   g.m = static_cast<int>(std::min<std::size_t>(8, n - i0));
   std::uint64_t s8 = 0;  // the sources of the 8 points (0 past the end)
-  std::memcpy(&s8, src + i0, static_cast<std::size_t>(g.m));
+  if (g.m == 8)
+    std::memcpy(&s8, src + i0, 8);  // (a constant size: one load, not a library call)
+  else
+    std::memcpy(&s8, src + i0, static_cast<std::size_t>(g.m));
   const std::uint8_t* base[8];
   unsigned sampled = 0;
   __m256 u, v;

@@ -17,6 +17,12 @@
 // BM_StageProject, BM_StageDetect and BM_StageCloud time parts of BM_Fuse on their own (projection into both
 // cameras, the default detector on both, toPointCloud); what BM_Fuse takes beyond their sum is the colour
 // passes. Run only the comparison with --benchmark_filter='BM_Fuse|BM_Baseline'.
+//
+// Two probes of the machine, to tell whether two runs' absolute times are comparable (on a shared VM they
+// are often not): BM_CoreClock (x86-64) times a chain of dependent integer adds, one per cycle on any current
+// x86 core, so its adds_per_second is the core's clock (lscpu shows only the TSC rate); BM_L3Read reads a
+// 6 MB buffer, one load per cache line, so its bytes_per_second is what the L3 delivers to this core, which
+// other tenants share. BM_Fuse streams its colour images through L3 and follows BM_L3Read.
 
 #include <malloc.h>
 
@@ -493,6 +499,38 @@ void BM_BaselineRegisterDepth(benchmark::State& st, const Scene* s) {
   reportBaseline(st, *s, cams, vis, zc, px, allocs, cloud);
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+void BM_CoreClock(benchmark::State& st) {
+  constexpr int kAdds = 4096;  // per iteration, each depending on the one before
+  std::uint64_t x = 0;
+  for (auto _ : st) {
+    for (int i = 0; i < kAdds / 16; ++i) {
+      asm volatile(
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
+          "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0"
+          : "+r"(x));
+    }
+  }
+  benchmark::DoNotOptimize(x);
+  st.counters["adds_per_second"] =
+      benchmark::Counter(static_cast<double>(st.iterations()) * kAdds, benchmark::Counter::kIsRate);
+}
+#endif
+
+void BM_L3Read(benchmark::State& st) {
+  // 6 MB: beyond the L2 of the machines here (1 MB per core), within their L3. One 8-byte load per 64-byte
+  // line, so the time is the lines' transfer, not the loads.
+  static std::vector<std::uint64_t> buf(std::size_t{6} << 17, 1);
+  std::uint64_t sum = 0;
+  for (auto _ : st) {
+    for (std::size_t i = 0; i < buf.size(); i += 8) sum += buf[i];
+    benchmark::DoNotOptimize(sum);
+  }
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(buf.size() * 8));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -526,6 +564,10 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("BM_StageCloud/" + s->label).c_str(), BM_StageCloud, s)
         ->Unit(benchmark::kMicrosecond);
   }
+#if defined(__x86_64__) && defined(__GNUC__)
+  benchmark::RegisterBenchmark("BM_CoreClock", BM_CoreClock)->Unit(benchmark::kMicrosecond);
+#endif
+  benchmark::RegisterBenchmark("BM_L3Read", BM_L3Read)->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -1,5 +1,6 @@
 # Camera and rig model, mapping, visibility and fusion on plain buffers.
-add_library(tricam_core src/camera.cpp src/rig.cpp src/mapping.cpp src/visibility.cpp src/fusion.cpp src/tof_image.cpp)
+add_library(tricam_core src/camera.cpp src/file_storage.cpp src/rig.cpp src/mapping.cpp src/visibility.cpp
+                        src/fusion.cpp src/tof_image.cpp)
 add_library(tricam::core ALIAS tricam_core)
 set_target_properties(tricam_core PROPERTIES EXPORT_NAME core)
 target_include_directories(tricam_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

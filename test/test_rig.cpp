@@ -222,6 +222,46 @@ TEST(RigYaml, MalformedYamlNamesTheFile) {
   expectLoadError("garbage2.yaml", "%YAML:1.0\n---\ntof: {width: 176, height: [1, 2\ncameras: ][\n", {});
 }
 
+// YAML written without OpenCV's "%YAML:1.0" first line (by hand, or by another tool) loads like the same file
+// with it; "---" alone and a YAML 1.2 directive do too.
+TEST(RigYaml, PlainYamlWithoutOpenCvDirectiveLoads) {
+  const std::string text = RigText().str();
+  const std::string body = text.substr(text.find("---\n") + 4);
+  const Rig reference = Rig::load(writeFile("with_directive.yaml", text));
+  for (const std::string& variant : {body, "---\n" + body, "%YAML 1.2\n---\n" + body, "\xEF\xBB\xBF" + body}) {
+    const std::string path = writeFile("plain.yaml", variant);
+    const Rig rig = Rig::load(path);
+    EXPECT_EQ(rig.tof_name, reference.tof_name);
+    EXPECT_EQ(rig.tof.fx, reference.tof.fx);
+    ASSERT_EQ(rig.cameras.size(), reference.cameras.size());
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+      EXPECT_EQ(rig.cameras[c].name, reference.cameras[c].name);
+      for (int i = 0; i < 9; ++i) EXPECT_EQ(rig.cameras[c].pose.R[i], reference.cameras[c].pose.R[i]);
+      for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.cameras[c].pose.t[i], reference.cameras[c].pose.t[i]);
+    }
+    std::remove(path.c_str());
+  }
+}
+
+// A syntax error names the file and the line in the file as written (also when the directive is supplied),
+// not OpenCV's source position.
+TEST(RigYaml, SyntaxErrorNamesTheLine) {
+  expectLoadError("syntax_directive.yaml", "%YAML:1.0\n---\ntof:\n    width: 176\n    height: [ 1, 2\n",
+                  {"line 5", "missing ,"});
+  expectLoadError("syntax_plain.yaml", "tof:\n    width: 176\n    height: [ 1, 2\n", {"line 3", "missing ,"});
+  expectLoadError("syntax_tab.yaml", "tof:\n\twidth: 176\n", {"line 2", "tabs"});
+  const std::string path = writeFile("syntax_internals.yaml", "tof:\n    height: [ 1, 2\n");
+  try {
+    Rig::load(path);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).find("persistence"), std::string::npos) << "OpenCV internals in: " << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(RigYaml, EmptyFile) { expectLoadError("empty.yaml", " \n\n", {"empty"}); }
+
 TEST(RigYaml, NonexistentFile) {
   const std::string path = tempPath("does_not_exist.yaml");
   std::remove(path.c_str());

@@ -14,6 +14,8 @@
 
 #include <tricam/cloud.h>
 
+#include "file_storage.h"
+
 namespace tricam {
 
 namespace {
@@ -50,8 +52,8 @@ bool flag(const std::string& v) { return v != "0" && v != "false" && v != "no"; 
 /// True if a YAML file is a virtual-rig scene (it lists objects) rather than a rig configuration.
 bool isSceneFile(const std::string& path) {
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    return fs.isOpened() && !fs["objects"].empty();
+    cv::FileStorage fs;
+    return detail::openForReading(path, "scene", fs).empty() && !fs["objects"].empty();
   } catch (const cv::Exception&) {
     return false;
   }

@@ -3,11 +3,11 @@
 #include <tricam/device.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include <opencv2/core.hpp>
 
+#include "file_storage.h"
 #include "mesa_library.h"
 
 namespace tricam {
@@ -108,17 +108,9 @@ std::string modulationList() {
 }  // namespace
 
 HardwareConfig HardwareConfig::load(const std::string& rig_path) {
-  {
-    std::ifstream probe(rig_path);
-    if (!probe) throw ConfigError(rig_path + ": cannot open the rig file");
-  }
   cv::FileStorage fs;
-  try {
-    if (!fs.open(rig_path, cv::FileStorage::READ))
-      throw ConfigError(rig_path + ": not a readable YAML/XML/JSON rig file");
-  } catch (const cv::Exception& e) {
-    throw ConfigError(rig_path + ": malformed rig file: " + e.msg);
-  }
+  if (const std::string err = detail::openForReading(rig_path, "rig", fs); !err.empty())
+    throw ConfigError(rig_path + ": " + err);
 
   HardwareConfig c;
   const cv::FileNode devices = fs["devices"];

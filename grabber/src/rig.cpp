@@ -1,10 +1,11 @@
 #include <tricam/rig.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include <opencv2/core.hpp>
+
+#include "file_storage.h"
 
 namespace tricam {
 
@@ -164,16 +165,9 @@ void writeModel(cv::FileStorage& fs, const std::string& name, const CameraModel&
 }  // namespace
 
 Rig Rig::load(const std::string& path) {
-  {
-    std::ifstream probe(path);
-    if (!probe) throw ConfigError(path + ": cannot open the rig file");
-  }
   cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw ConfigError(path + ": not a readable YAML/XML/JSON rig file");
-  } catch (const cv::Exception& e) {
-    throw ConfigError(path + ": malformed rig file: " + e.msg);
-  }
+  if (const std::string err = detail::openForReading(path, "rig", fs); !err.empty())
+    throw ConfigError(path + ": " + err);
   Rig rig;
   try {
     const cv::FileNode tof = fs["tof"];

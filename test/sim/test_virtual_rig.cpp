@@ -107,6 +107,20 @@ TEST(SceneFile, BadTypeAndMissingRigAreReported) {
   EXPECT_NE(e.find("/nonexistent/rig.yaml"), std::string::npos) << e;
 }
 
+TEST(SceneFile, PlainYamlLoadsAndSyntaxErrorsNameTheLine) {
+  const std::string plain = kTmp + "/plain_scene.yaml";
+  std::ofstream(plain) << "rig: " << kData << "/rigs/tricam.yaml\nobjects:\n   -\n      name: ball\n"
+                       << "      type: sphere\n      radius: 0.2\n";
+  const Scene s = Scene::load(plain);
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.objects[0].name, "ball");
+  const std::string broken = kTmp + "/broken_scene.yaml";
+  std::ofstream(broken) << "rig: " << kData << "/rigs/tricam.yaml\nobjects:\n   -\n      name: [ ball\n";
+  const std::string e = loadError(broken);
+  EXPECT_NE(e.find(broken), std::string::npos) << e;
+  EXPECT_NE(e.find("line 4"), std::string::npos) << e;
+}
+
 TEST(SceneMotion, TurntableAndKeyframes) {
   Motion m;
   m.type = Motion::Type::kTurntable;

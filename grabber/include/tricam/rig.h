@@ -46,6 +46,8 @@ struct ColorCamera {
  *      R: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]  # row-major, ToF → camera; or rvec: [ rx, ry, rz ]
  *      t: [ 0.06, 0., 0. ]                         # metres
  * \endcode
+ * The first line, OpenCV's "%YAML:1.0", may be left out (load() then supplies it), so plain YAML written by hand or
+ * by other tools loads as well; a syntax error is reported with the file's line number.
  * Instead of R/rvec and t a camera may give its extrinsics with respect to a calibration board,
  * `board_R` (or `board_rvec`) and `board_t`, when the ToF entry gives them too; the pose in the ToF frame
  * is then derived with paper eq. 2 (Pose::fromBoardExtrinsics).

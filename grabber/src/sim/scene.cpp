@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "../file_storage.h"
 #include "texture.h"
 
 namespace tricam {
@@ -366,12 +367,8 @@ SceneObject readObject(Reader r, const std::string& dir, int index) {
 
 Scene Scene::load(const std::string& path) {
   cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw SceneError(path + ": cannot parse the scene file (" + e.msg + ")");
-  }
-  if (!fs.isOpened()) throw SceneError(path + ": cannot open the scene file");
+  if (const std::string err = detail::openForReading(path, "scene", fs); !err.empty())
+    throw SceneError(path + ": " + err);
   const std::string dir = directoryOf(path);
   Reader root(path, fs.root(), "");
   root.allowOnly({"name", "rig", "rig_motion", "frames", "fps", "seed", "light", "tof", "ccd", "objects"});

@@ -875,9 +875,10 @@ __attribute__((always_inline)) inline void improvedRows(const float* key, float 
 /// flatten: GCC otherwise keeps rangeMaxAvx512 out of line (always_inline is refused there: the generic scan
 /// that calls it has no AVX-512 target); inlined, BM_StageDetect 31.5 -> 31.0 us, BM_Fuse 106 -> 105 us.
 template <bool kQuantize, int kStride>
-TRICAM_OCCLUSION_AVX512 __attribute__((flatten)) void improvedRowsAvx512(const float* key, float sign, const float* depth,
-                                                std::uint8_t* status, int width, int height,
-                                                const OcclusionParams& p, float footprint) {
+TRICAM_OCCLUSION_AVX512 __attribute__((flatten)) void improvedRowsAvx512(const float* key, float sign,
+                                                                         const float* depth, std::uint8_t* status,
+                                                                         int width, int height,
+                                                                         const OcclusionParams& p, float footprint) {
   improvedRows<kQuantize, kStride, true>(key, sign, depth, status, width, height, p, footprint);
 }
 

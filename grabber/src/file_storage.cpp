@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 
 #include <opencv2/core.hpp>
 
@@ -41,6 +40,7 @@ std::string openForReading(const std::string& path, const std::string& what, cv:
   std::ifstream in(path, std::ios::binary);
   if (!in) return "cannot open the " + what + " file";
   const std::string malformed = "malformed " + what + " file: ";
+  int shift = 0;  // lines supplied before the file's first
   try {
     if (endsWith(path, ".gz")) {
       if (!fs.open(path, cv::FileStorage::READ)) return malformed + "not readable as YAML, XML or JSON";
@@ -51,27 +51,19 @@ std::string openForReading(const std::string& path, const std::string& what, cv:
     if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // a UTF-8 byte order mark
     const std::size_t first = text.find_first_not_of(" \t\r\n");
     if (first == std::string::npos) return "empty " + what + " file (expected YAML, XML or JSON)";
-    int shift = 0;
-    int format = cv::FileStorage::FORMAT_AUTO;
+    int format = cv::FileStorage::FORMAT_YAML;
     if (text[first] == '<') {
       format = cv::FileStorage::FORMAT_XML;
     } else if (text[first] == '{') {
       format = cv::FileStorage::FORMAT_JSON;
-    } else {
-      format = cv::FileStorage::FORMAT_YAML;
-      if (text.compare(first, 5, "%YAML") != 0) {  // plain YAML: supply the directive OpenCV requires
-        text.insert(0, "%YAML:1.0\n");
-        shift = 1;
-      }
+    } else if (text.compare(first, 5, "%YAML") != 0) {  // plain YAML: supply the directive OpenCV requires
+      text.insert(0, "%YAML:1.0\n");
+      shift = 1;
     }
-    try {
-      if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format))
-        return malformed + "not readable as YAML, XML or JSON";
-    } catch (const cv::Exception& e) {
-      return malformed + describe(e, shift);
-    }
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format))
+      return malformed + "not readable as YAML, XML or JSON";
   } catch (const cv::Exception& e) {
-    return malformed + describe(e, 0);
+    return malformed + describe(e, shift);
   }
   return {};
 }

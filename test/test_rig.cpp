@@ -117,28 +117,32 @@ TEST(RigYaml, SaveLoadRoundTrip) {
     cam.pose = Pose::fromRvecTvec({0.01 * c, -0.02, 0.003 + c}, {0.06 * (c - 1), 0.001 * c, -0.002});
     rig.cameras.push_back(cam);
   }
-  const std::string path = tempPath("roundtrip.yaml");
-  rig.save(path);
-  const Rig back = Rig::load(path);
-  EXPECT_EQ(back.tof_name, rig.tof_name);
-  auto expectModel = [](const tricam::CameraModel& a, const tricam::CameraModel& b) {
-    EXPECT_EQ(a.width, b.width);
-    EXPECT_EQ(a.height, b.height);
-    EXPECT_NEAR(a.fx, b.fx, 1e-12);
-    EXPECT_NEAR(a.fy, b.fy, 1e-12);
-    EXPECT_NEAR(a.cx, b.cx, 1e-12);
-    EXPECT_NEAR(a.cy, b.cy, 1e-12);
-    for (int i = 0; i < 5; ++i) EXPECT_NEAR(a.dist[i], b.dist[i], 1e-12) << "dist[" << i << "]";
-  };
-  expectModel(back.tof, rig.tof);
-  ASSERT_EQ(back.cameras.size(), rig.cameras.size());
-  for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
-    EXPECT_EQ(back.cameras[c].name, rig.cameras[c].name);
-    expectModel(back.cameras[c].model, rig.cameras[c].model);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(back.cameras[c].pose.R[i], rig.cameras[c].pose.R[i], 1e-12);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(back.cameras[c].pose.t[i], rig.cameras[c].pose.t[i], 1e-12);
+  // Every format FileStorage writes (chosen by the extension) reads back through Rig::load.
+  for (const char* name : {"roundtrip.yaml", "roundtrip.json", "roundtrip.xml", "roundtrip.yaml.gz"}) {
+    SCOPED_TRACE(name);
+    const std::string path = tempPath(name);
+    rig.save(path);
+    const Rig back = Rig::load(path);
+    EXPECT_EQ(back.tof_name, rig.tof_name);
+    auto expectModel = [](const tricam::CameraModel& a, const tricam::CameraModel& b) {
+      EXPECT_EQ(a.width, b.width);
+      EXPECT_EQ(a.height, b.height);
+      EXPECT_NEAR(a.fx, b.fx, 1e-12);
+      EXPECT_NEAR(a.fy, b.fy, 1e-12);
+      EXPECT_NEAR(a.cx, b.cx, 1e-12);
+      EXPECT_NEAR(a.cy, b.cy, 1e-12);
+      for (int i = 0; i < 5; ++i) EXPECT_NEAR(a.dist[i], b.dist[i], 1e-12) << "dist[" << i << "]";
+    };
+    expectModel(back.tof, rig.tof);
+    ASSERT_EQ(back.cameras.size(), rig.cameras.size());
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+      EXPECT_EQ(back.cameras[c].name, rig.cameras[c].name);
+      expectModel(back.cameras[c].model, rig.cameras[c].model);
+      for (int i = 0; i < 9; ++i) EXPECT_NEAR(back.cameras[c].pose.R[i], rig.cameras[c].pose.R[i], 1e-12);
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(back.cameras[c].pose.t[i], rig.cameras[c].pose.t[i], 1e-12);
+    }
+    std::remove(path.c_str());
   }
-  std::remove(path.c_str());
 }
 
 TEST(RigYaml, BoardExtrinsicsDerivePoseWithPaperEq2) {

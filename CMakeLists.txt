@@ -26,23 +26,24 @@ add_compile_options(-Wall -Wextra)
 
 set(TRICAM_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-add_subdirectory(filters)   # the occlusion kernel (no dependencies) and the PCL filters
-add_subdirectory(grabber)   # camera/rig model, mapping, fusion, point types
-add_subdirectory(filters/pcl)
-add_subdirectory(tools)
-add_subdirectory(tools/view) # tricam-view: offscreen inspection (PCL visualization, VTK)
-add_subdirectory(tools/calibrate) # tricam-calibrate: checkerboard calibration of the rig
-add_subdirectory(recognition)
-if(TRICAM_BUILD_BENCHMARKS)
-  add_subdirectory(tools/bench)
-endif()
+# Installs a library into the tricam export set, with its public headers (include/tricam/<name>/).
+function(tricam_install_library target header_dir)
+  install(TARGETS ${target} EXPORT tricamTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${header_dir} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tricam)
+endfunction()
+
+# Layers, lowest first; each folder's libraries use only those of the folders before it.
+add_subdirectory(filters)      # tricam::core (kernels), tricam::cloud (PCL point type, clouds), tricam::filters
+add_subdirectory(grabber)      # tricam::sim (virtual rig), tricam::devices, tricam::grabber (pcl::Grabber)
+add_subdirectory(recognition)  # tricam::recognition (the paper's experiment)
+add_subdirectory(tools)        # tricam::cli, tricam::eval, tricam::calibrate, tricam::view and the executables
 if(TRICAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
 endif()
 
-# ---- install and export: find_package(tricam) gives tricam::occlusion, tricam::core, tricam::pcl, tricam::filters
-install(DIRECTORY grabber/include/tricam filters/include/tricam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# ---- install and export: find_package(tricam) gives every library target (see cmake/tricamConfig.cmake.in).
 # Scenes, the reference rig, textures, meshes and the udev rule: what the virtual rig and the tools look up
 # (tricam::findDataFile: $TRICAM_DATA_DIR, then share/tricam, then the source tree).
 install(DIRECTORY data/scenes data/rigs data/textures data/meshes data/udev DESTINATION ${CMAKE_INSTALL_DATADIR}/tricam)

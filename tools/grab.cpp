@@ -11,8 +11,8 @@
 
 #include <pcl/io/pcd_io.h>
 
-#include <tricam/cli.h>
-#include <tricam/grabber.h>
+#include <tricam/cli/cli.h>
+#include <tricam/grabber/grabber.h>
 
 namespace {
 

@@ -4,9 +4,9 @@
 #include <iostream>
 #include <sstream>
 
-#include <tricam/cli.h>
-#include <tricam/eval.h>
-#include <tricam/scene_eval.h>
+#include <tricam/cli/cli.h>
+#include <tricam/eval/eval.h>
+#include <tricam/eval/scene_eval.h>
 
 namespace {
 

@@ -3,7 +3,7 @@
 #include <pcl/point_types.h>
 
 #include <tricam/filters/impl/camera_occlusion.hpp>
-#include <tricam/point_types.h>
+#include <tricam/cloud/point_types.h>
 
 TRICAM_INSTANTIATE_CameraOcclusionFilters(pcl::PointXYZ)
 TRICAM_INSTANTIATE_CameraOcclusionFilters(pcl::PointXYZRGBA)

@@ -1,5 +1,5 @@
 // tricam — TricamGrabber (see grabber.h).
-#include <tricam/grabber.h>
+#include <tricam/grabber/grabber.h>
 
 #include <sys/stat.h>
 
@@ -12,9 +12,9 @@
 #include <opencv2/core/persistence.hpp>
 #include <pcl/exceptions.h>
 
-#include <tricam/cloud.h>
+#include <tricam/cloud/cloud.h>
 
-#include "file_storage.h"
+#include <tricam/core/file_storage.h>
 
 namespace tricam {
 

@@ -11,8 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <tricam/cloud.h>
-#include <tricam/fusion.h>
+#include <tricam/cloud/cloud.h>
+#include <tricam/core/fusion.h>
 #include <tricam/sim/virtual_rig.h>
 
 namespace tricam::recognition {

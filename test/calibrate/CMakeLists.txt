@@ -1,6 +1,6 @@
 # Calibration: the library on synthetic data with ground truth, and tricam-calibrate on OpenCV's stereo sample.
 add_executable(tricam-test-calibration test_calibration.cpp)
-target_link_libraries(tricam-test-calibration PRIVATE tricam_calibration tricam_core opencv_calib3d opencv_imgproc
+target_link_libraries(tricam-test-calibration PRIVATE tricam_calibrate tricam_core opencv_calib3d opencv_imgproc
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(tricam-test-calibration TEST_PREFIX "calib." DISCOVERY_MODE PRE_TEST)
 

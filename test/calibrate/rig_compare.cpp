@@ -3,8 +3,8 @@
 // For the ToF and every colour camera: focal length errors (%), principal point error (px, Euclidean); for
 // every colour camera: the pose error relative to the ToF, as the translation error |t_est − t_true| (mm),
 // the camera-centre error |C_est − C_true| with C = −Rᵀt (mm) and the rotation angle of R_est R_trueᵀ (°).
-// Prints one line per camera and exits 1 if any error exceeds its limit (defaults: the acceptance,
-// 0.5 %, 1 px, 2 mm, 0.2°), 2 on bad usage or unreadable files.
+// Prints one line per camera and exits 1 if any error exceeds its limit (defaults: 0.5 %, 1 px, 2 mm,
+// 0.2°), 2 on bad usage or unreadable files.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,7 +12,7 @@
 #include <iostream>
 #include <string>
 
-#include <tricam/rig.h>
+#include <tricam/core/rig.h>
 
 namespace {
 

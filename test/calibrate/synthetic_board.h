@@ -9,7 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 namespace tricam::test {
 

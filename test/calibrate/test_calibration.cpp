@@ -9,7 +9,7 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 #include "synthetic_board.h"
 

@@ -1,4 +1,4 @@
-# The virtual-rig acceptance of issue 5, in two modes.
+# Calibration of the virtual rig end to end, in two modes.
 #   cmake -DMODE=record -DGRAB=tricam-grab -DSCENE=checkerboard.yaml -DFRAMES=18 -DDIR=rec -P virtual_rig.cmake
 #     renders the calibration scene into a fresh recording DIR (an old one is removed first).
 #   cmake -DMODE=calibrate -DCALIBRATE=tricam-calibrate -DCOMPARE=tricam-calib-rig-compare -DDIR=rec

@@ -11,7 +11,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <tricam/grabber.h>
+#include <tricam/grabber/grabber.h>
 
 static int run(std::unique_ptr<pcl::Grabber> g, int want) {
   std::atomic<int> n{0}, ok{0};

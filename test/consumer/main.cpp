@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <vector>
 
-#include <tricam/cloud.h>
+#include <tricam/cloud/cloud.h>
 #include <tricam/filters/camera_occlusion.h>
-#include <tricam/fusion.h>
+#include <tricam/core/fusion.h>
 
 int main() {
   tricam::Rig rig;

@@ -10,3 +10,4 @@ cmake --build "$work/build" -j2 > "$work/build.log"
 # The grabber through pcl::Grabber*: the virtual rig, and a recording made with the installed tricam-grab.
 "$work/prefix/bin/tricam-grab" --frames 2 --no-pcd --record "$work/recording" > "$work/grab.log"
 "$work/build/grab_consumer" "$work/recording"
+"$work/build/libs_consumer"

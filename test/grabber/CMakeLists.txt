@@ -1,6 +1,6 @@
 # The grabber: synchronisation, recording and playback, the pcl::Grabber, hardware devices' error paths.
 add_executable(tricam-test-grabber test_synchronizer.cpp test_recording.cpp test_grabber.cpp test_hardware.cpp)
-target_link_libraries(tricam-test-grabber PRIVATE tricam_grabber tricam_sim tricam_core opencv_core opencv_imgcodecs
+target_link_libraries(tricam-test-grabber PRIVATE tricam_grabber tricam_devices tricam_sim tricam_core opencv_core opencv_imgcodecs
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(tricam-test-grabber PRIVATE TRICAM_DATA_DIR="${TRICAM_DATA_DIR}"
                            TRICAM_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
@@ -14,7 +14,7 @@ target_compile_definitions(fake_mesasr_incomplete PRIVATE FAKE_MESASR_OMIT_COORD
 add_dependencies(tricam-test-grabber fake_mesasr fake_mesasr_incomplete)
 target_compile_definitions(tricam-test-grabber PRIVATE TRICAM_FAKE_MESASR="$<TARGET_FILE:fake_mesasr>"
                            TRICAM_FAKE_MESASR_INCOMPLETE="$<TARGET_FILE:fake_mesasr_incomplete>")
-target_include_directories(tricam-test-grabber PRIVATE ${PROJECT_SOURCE_DIR}/grabber/src)  # mesa_library.h
+target_include_directories(tricam-test-grabber PRIVATE ${PROJECT_SOURCE_DIR}/grabber/devices/src)  # mesa_library.h
 target_link_libraries(tricam-test-grabber PRIVATE opencv_videoio ${CMAKE_DL_LIBS})
 
 # The main job and its PCDs in PCL's own tools (pcl-tools): one fused frame of the demo scene, converted to PNG

@@ -12,7 +12,7 @@
 
 #include <pcl/exceptions.h>
 
-#include <tricam/grabber.h>
+#include <tricam/grabber/grabber.h>
 
 namespace {
 

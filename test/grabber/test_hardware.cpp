@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
-#include <tricam/device.h>
+#include <tricam/devices/device.h>
 
 #include "mesa_library.h"
 

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <fstream>
 
-#include <tricam/recording.h>
+#include <tricam/devices/recording.h>
 
 namespace {
 

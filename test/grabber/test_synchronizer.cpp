@@ -1,7 +1,7 @@
 // Timestamp pairing of the ToF and colour streams.
 #include <gtest/gtest.h>
 
-#include <tricam/synchronizer.h>
+#include <tricam/devices/synchronizer.h>
 
 namespace {
 

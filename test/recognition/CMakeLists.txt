@@ -1,6 +1,6 @@
-# Recognition module (issue 6): unit tests, a reduced experiment and the CLI's bad-input handling.
+# Recognition module: unit tests, a reduced experiment and the CLI's bad-input handling.
 add_executable(tricam-test-recognition test_recognition.cpp)
-target_link_libraries(tricam-test-recognition PRIVATE tricam_recognition tricam_sim tricam_pcl tricam_core
+target_link_libraries(tricam-test-recognition PRIVATE tricam_recognition tricam_sim tricam_cloud tricam_core
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(tricam-test-recognition PRIVATE TRICAM_DATA_DIR="${TRICAM_DATA_DIR}")
 gtest_discover_tests(tricam-test-recognition DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)

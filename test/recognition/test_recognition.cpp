@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include <tricam/cloud.h>
-#include <tricam/fusion.h>
+#include <tricam/cloud/cloud.h>
+#include <tricam/core/fusion.h>
 #include <tricam/recognition/experiment.h>
 #include <tricam/sim/virtual_rig.h>
 

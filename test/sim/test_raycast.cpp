@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "tricam/sim/raycast.h"
+#include <tricam/sim/raycast.h>
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <string>
 
-#include <tricam/mapping.h>
-#include <tricam/scene_eval.h>
+#include <tricam/core/mapping.h>
+#include <tricam/eval/scene_eval.h>
 #include <tricam/sim/virtual_rig.h>
 
 namespace {

@@ -1,18 +1,18 @@
-# tricam-view tests (issue 7).
+# tricam-view tests.
 #   tricam-test-view         unit tests: categories, colours, options, the 2-D grid and composed image, camera
 #                            maths (no VTK, no X)
 #   tricam-test-view-render  runs the tool (which starts its own Xvfb; DISPLAY is unset) on clouds written by the
 #                            test and checks pixels of the PNG
 #   view.bad.*               bad inputs: non-zero exit and a message naming the file / field / option
 add_executable(tricam-test-view test_categories.cpp test_image2d.cpp)
-target_link_libraries(tricam-test-view PRIVATE tricam_view opencv_core GTest::gtest GTest::gtest_main)
+target_link_libraries(tricam-test-view PRIVATE tricam_view tricam_cli opencv_core GTest::gtest GTest::gtest_main)
 gtest_discover_tests(tricam-test-view TEST_PREFIX "view." DISCOVERY_MODE PRE_TEST)
 
 add_executable(tricam-view-test-clouds make_test_clouds.cpp)
-target_link_libraries(tricam-view-test-clouds PRIVATE tricam_pcl pcl_io pcl_common)
+target_link_libraries(tricam-view-test-clouds PRIVATE tricam_cloud pcl_io pcl_common)
 
 add_executable(tricam-test-view-render test_render.cpp)
-target_link_libraries(tricam-test-view-render PRIVATE tricam_view tricam_pcl pcl_io pcl_common opencv_imgcodecs
+target_link_libraries(tricam-test-view-render PRIVATE tricam_view tricam_cloud pcl_io pcl_common opencv_imgcodecs
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(tricam-test-view-render PRIVATE TRICAM_VIEW_EXE="$<TARGET_FILE:tricam-view>"
                            TRICAM_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/render-tmp")

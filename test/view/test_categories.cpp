@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include <tricam/cli.h>
+#include <tricam/cli/cli.h>
 #include <tricam/view/categories.h>
 #include <tricam/view/options.h>
 

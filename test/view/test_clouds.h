@@ -10,7 +10,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <tricam/point_types.h>
+#include <tricam/cloud/point_types.h>
 
 namespace tricam::view::test {
 

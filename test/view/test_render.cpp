@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include <tricam/rig.h>
+#include <tricam/core/rig.h>
 #include <tricam/view/categories.h>
 #include <tricam/view/image2d.h>
 

@@ -15,7 +15,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <tricam/grabber.h>
+#include <tricam/grabber/grabber.h>
 
 namespace {
 

@@ -43,9 +43,9 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <tricam/cloud.h>
-#include <tricam/fusion.h>
-#include <tricam/rig.h>
+#include <tricam/cloud/cloud.h>
+#include <tricam/core/fusion.h>
+#include <tricam/core/rig.h>
 
 // ---------------------------------------------------------------------------------------------------------
 // Heap allocation counter. The process-wide allocator entry points are replaced by thin forwarders to

@@ -1,6 +1,6 @@
 // Per-camera intrinsics (Zhang, cv::calibrateCamera), pairwise poses (cv::stereoCalibrate, intrinsics fixed),
 // epipolar error and the rig.
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Checkerboard corner detection: upsampling of small images, subpixel refinement, a canonical corner order.
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 #include <algorithm>
 #include <cmath>

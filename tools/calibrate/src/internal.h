@@ -1,7 +1,7 @@
 // Helpers shared by the calibration sources (not installed).
 #pragma once
 
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 namespace tricam::calib {
 

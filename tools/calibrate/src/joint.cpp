@@ -1,5 +1,5 @@
 // Joint refinement: a bundle adjustment of all cameras' intrinsics, the rig poses and the board poses.
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Constant ToF distance offset against the board planes.
-#include <tricam/calibration.h>
+#include <tricam/calibrate/calibration.h>
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include <tricam/cli.h>
+#include <tricam/cli/cli.h>
 
 namespace tricam::view {
 

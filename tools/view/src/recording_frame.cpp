@@ -3,7 +3,7 @@
 
 #include <sys/stat.h>
 
-#include <tricam/recording.h>
+#include <tricam/devices/recording.h>
 
 namespace tricam::view {
 

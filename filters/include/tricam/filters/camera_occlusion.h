@@ -6,9 +6,9 @@
 
 #include <pcl/filters/filter_indices.h>
 
-#include <tricam/camera.h>
-#include <tricam/occlusion.h>
-#include <tricam/visibility.h>
+#include <tricam/core/camera.h>
+#include <tricam/core/occlusion.h>
+#include <tricam/core/visibility.h>
 
 namespace tricam {
 

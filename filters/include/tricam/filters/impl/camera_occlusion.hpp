@@ -3,7 +3,7 @@
 
 #include <tricam/filters/camera_occlusion.h>
 
-#include <tricam/cloud.h>
+#include <tricam/cloud/cloud.h>
 
 template <typename PointT>
 void tricam::CameraOcclusionFilter<PointT>::applyFilter(pcl::Indices& indices) {

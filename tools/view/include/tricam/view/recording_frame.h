@@ -2,8 +2,8 @@
 #pragma once
 #include <string>
 
-#include <tricam/fusion.h>
-#include <tricam/rig.h>
+#include <tricam/core/fusion.h>
+#include <tricam/core/rig.h>
 #include <tricam/view/cloud.h>
 
 namespace tricam::view {

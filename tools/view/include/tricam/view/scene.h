@@ -4,7 +4,7 @@
 #include <array>
 #include <vector>
 
-#include <tricam/camera.h>
+#include <tricam/core/camera.h>
 #include <tricam/view/categories.h>
 #include <tricam/view/cloud.h>
 

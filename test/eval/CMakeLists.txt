@@ -1,0 +1,22 @@
+# Middlebury ground truth through the evaluation library (data in data/middlebury).
+add_executable(tricam-test-middlebury test_middlebury.cpp)
+target_link_libraries(tricam-test-middlebury PRIVATE tricam_eval GTest::gtest GTest::gtest_main)
+target_compile_definitions(tricam-test-middlebury PRIVATE TRICAM_DATA_DIR="${TRICAM_DATA_DIR}")
+gtest_discover_tests(tricam-test-middlebury DISCOVERY_MODE PRE_TEST)
+
+# The command-line tool: JSON keys, and a clear error naming the file for a missing scene.
+add_test(NAME cli.occlusion_eval.json
+         COMMAND tricam-occlusion-eval --middlebury ${TRICAM_DATA_DIR}/middlebury/tsukuba --scale 16 --json)
+set_tests_properties(cli.occlusion_eval.json PROPERTIES PASS_REGULAR_EXPRESSION
+  "\"method\":\"improved\",\"alpha\":0,\"precision\":[0-9.]+,\"recall\":[0-9.]+,\"f1\":0\\.99[0-9]*,\"f1_not_visible\"")
+add_test(NAME cli.occlusion_eval.missing_scene
+         COMMAND tricam-occlusion-eval --middlebury /nonexistent/scene --scale 4)
+set_tests_properties(cli.occlusion_eval.missing_scene PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.occlusion_eval.missing_scene_message
+         COMMAND sh -c "$<TARGET_FILE:tricam-occlusion-eval> --middlebury /nonexistent/scene --scale 4 2>&1; exit 0")
+set_tests_properties(cli.occlusion_eval.missing_scene_message PROPERTIES PASS_REGULAR_EXPRESSION
+  "/nonexistent/scene/disparity_left.png: cannot read the image")
+add_test(NAME cli.occlusion_eval.bad_method
+         COMMAND sh -c "$<TARGET_FILE:tricam-occlusion-eval> --middlebury x --scale 4 --method foo 2>&1; exit 0")
+set_tests_properties(cli.occlusion_eval.bad_method PROPERTIES PASS_REGULAR_EXPRESSION "expected one of none, paper")
+

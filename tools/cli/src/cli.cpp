@@ -1,0 +1,183 @@
+#include <tricam/cli/cli.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace tricam::cli {
+
+Args::Args(int argc, char** argv, const std::vector<std::string>& flags, const std::vector<std::string>& options) {
+  auto in = [](const std::vector<std::string>& v, const std::string& s) {
+    return std::find(v.begin(), v.end(), s) != v.end();
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) != 0 || a == "--") {
+      positional_.push_back(a);
+      continue;
+    }
+    std::string name = a.substr(2), value;
+    const auto eq = name.find('=');
+    const bool inline_value = eq != std::string::npos;
+    if (inline_value) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    }
+    if (in(flags, name)) {
+      if (inline_value) throw UsageError("--" + name + " takes no value");
+      values_.emplace(name, "");
+    } else if (in(options, name)) {
+      if (!inline_value) {
+        if (i + 1 >= argc) throw UsageError("--" + name + " needs a value");
+        value = argv[++i];
+      }
+      values_.emplace(name, value);
+    } else {
+      throw UsageError("unknown option --" + name);
+    }
+  }
+}
+
+std::string Args::get(const std::string& name, const std::string& def) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? def : it->second;
+}
+
+std::vector<std::string> Args::getAll(const std::string& name) const {
+  std::vector<std::string> out;
+  auto range = values_.equal_range(name);
+  for (auto it = range.first; it != range.second; ++it) out.push_back(it->second);
+  return out;
+}
+
+double Args::getDouble(const std::string& name, double def) const {
+  if (!has(name)) return def;
+  const std::string s = get(name);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v)) throw UsageError("--" + name + ": expected a number, got '" + s + "'");
+  return v;
+}
+
+int Args::getInt(const std::string& name, int def) const {
+  if (!has(name)) return def;
+  const std::string s = get(name);
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0') throw UsageError("--" + name + ": expected an integer, got '" + s + "'");
+  return static_cast<int>(v);
+}
+
+void Json::prefix(const std::string& key) {
+  if (!first_.back()) os_ << ",";
+  first_.back() = false;
+  if (!key.empty()) os_ << "\"" << key << "\":";
+}
+
+Json& Json::beginObject(const std::string& key) {
+  prefix(key);
+  os_ << "{";
+  first_.push_back(true);
+  return *this;
+}
+Json& Json::endObject() {
+  first_.pop_back();
+  os_ << "}";
+  return *this;
+}
+Json& Json::beginArray(const std::string& key) {
+  prefix(key);
+  os_ << "[";
+  first_.push_back(true);
+  return *this;
+}
+Json& Json::endArray() {
+  first_.pop_back();
+  os_ << "]";
+  return *this;
+}
+Json& Json::value(const std::string& key, double v) {
+  prefix(key);
+  if (std::isfinite(v)) {
+    std::ostringstream s;
+    s << std::setprecision(10) << v;
+    os_ << s.str();
+  } else {
+    os_ << "null";
+  }
+  return *this;
+}
+Json& Json::value(const std::string& key, const std::string& v) {
+  prefix(key);
+  os_ << "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') os_ << '\\' << c;
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      os_ << buf;
+    } else os_ << c;
+  }
+  os_ << "\"";
+  return *this;
+}
+Json& Json::value(const std::string& key, bool v) {
+  prefix(key);
+  os_ << (v ? "true" : "false");
+  return *this;
+}
+
+void writeLinePlot(const std::string& path, const std::string& title, const std::string& xlabel,
+                   const std::string& ylabel, const std::vector<Series>& series, double ymin, double ymax) {
+  const int W = 800, H = 520, L = 80, R = 200, T = 50, B = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double xmin = 1e300, xmax = -1e300;
+  for (const auto& s : series)
+    for (double x : s.x) {
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+    }
+  if (!(xmax > xmin)) {
+    xmin = 0;
+    xmax = 1;
+  }
+  auto px = [&](double x) { return L + (x - xmin) / (xmax - xmin) * (W - L - R); };
+  auto py = [&](double y) { return H - B - (y - ymin) / (ymax - ymin) * (H - T - B); };
+  const cv::Scalar black(0, 0, 0), grey(210, 210, 210);
+  for (int k = 0; k <= 10; ++k) {
+    const double y = ymin + (ymax - ymin) * k / 10.0, x = xmin + (xmax - xmin) * k / 10.0;
+    cv::line(img, cv::Point(L, int(py(y))), cv::Point(W - R, int(py(y))), grey, 1);
+    cv::line(img, cv::Point(int(px(x)), T), cv::Point(int(px(x)), H - B), grey, 1);
+    std::ostringstream a, b;
+    a << std::setprecision(2) << y;
+    b << std::setprecision(2) << x;
+    cv::putText(img, a.str(), cv::Point(L - 45, int(py(y)) + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
+    cv::putText(img, b.str(), cv::Point(int(px(x)) - 10, H - B + 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
+                cv::LINE_AA);
+  }
+  cv::rectangle(img, cv::Point(L, T), cv::Point(W - R, H - B), black, 1);
+  cv::putText(img, title, cv::Point(L, T - 18), cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+  cv::putText(img, xlabel, cv::Point((L + W - R) / 2 - 20, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55, black, 1,
+              cv::LINE_AA);
+  cv::putText(img, ylabel, cv::Point(10, T - 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+  int ly = T + 10;
+  for (const auto& s : series) {
+    const cv::Scalar col(s.rgb & 0xff, (s.rgb >> 8) & 0xff, (s.rgb >> 16) & 0xff);
+    for (std::size_t i = 0; i + 1 < s.x.size(); ++i)
+      cv::line(img, cv::Point(int(px(s.x[i])), int(py(s.y[i]))), cv::Point(int(px(s.x[i + 1])), int(py(s.y[i + 1]))),
+               col, 2, cv::LINE_AA);
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      cv::circle(img, cv::Point(int(px(s.x[i])), int(py(s.y[i]))), 3, col, cv::FILLED, cv::LINE_AA);
+    cv::line(img, cv::Point(W - R + 12, ly), cv::Point(W - R + 40, ly), col, 3);
+    cv::putText(img, s.label, cv::Point(W - R + 46, ly + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
+    ly += 22;
+  }
+  if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the plot");
+}
+
+}  // namespace tricam::cli

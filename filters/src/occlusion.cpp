@@ -23,10 +23,12 @@ namespace tricam {
 OcclusionMethod parseOcclusionMethod(const std::string& name) {
   if (name == "none") return OcclusionMethod::kNone;
   if (name == "paper") return OcclusionMethod::kPaper;
-  if (name == "improved" || name == "default") return OcclusionMethod::kImproved;
+  if (name == "improved") return OcclusionMethod::kImproved;
   if (name == "zbuffer") return OcclusionMethod::kZBuffer;
+  if (name == "mesh") return OcclusionMethod::kMesh;
+  if (name == "visibility" || name == "default") return OcclusionMethod::kVisibility;
   throw std::invalid_argument("unknown occlusion method '" + name +
-                              "': expected one of none, paper, improved, zbuffer");
+                              "': expected one of none, paper, improved, zbuffer, mesh, visibility");
 }
 
 const char* toString(OcclusionMethod m) {
@@ -35,6 +37,8 @@ const char* toString(OcclusionMethod m) {
     case OcclusionMethod::kPaper: return "paper";
     case OcclusionMethod::kImproved: return "improved";
     case OcclusionMethod::kZBuffer: return "zbuffer";
+    case OcclusionMethod::kMesh: return "mesh";
+    case OcclusionMethod::kVisibility: return "visibility";
   }
   return "?";
 }
@@ -50,6 +54,17 @@ void validate(const OcclusionParams& p) {
   if (!std::isfinite(p.tolerance) || p.tolerance < 0.0f) bad("tolerance must be finite and >= 0");
   if (!std::isfinite(p.outlier_guard) || p.outlier_guard < 0.0f) bad("outlier_guard must be finite and >= 0");
   if (!std::isfinite(p.zbuffer_tolerance) || p.zbuffer_tolerance < 0.0f) bad("zbuffer_tolerance must be >= 0");
+  if (!std::isfinite(p.zbuffer_tolerance_px) || p.zbuffer_tolerance_px < 0.0f) bad("zbuffer_tolerance_px must be >= 0");
+  if (!std::isfinite(p.zbuffer_tolerance_abs) || p.zbuffer_tolerance_abs < 0.0f)
+    bad("zbuffer_tolerance_abs must be >= 0");
+  if (!std::isfinite(p.mesh_discontinuity_px) || p.mesh_discontinuity_px < 0.0f)
+    bad("mesh_discontinuity_px must be >= 0");
+  if (!std::isfinite(p.visibility_tolerance_px) || p.visibility_tolerance_px < 0.0f)
+    bad("visibility_tolerance_px must be >= 0");
+  if (!std::isfinite(p.visibility_discontinuity) || p.visibility_discontinuity < 0.0f)
+    bad("visibility_discontinuity must be >= 0");
+  if (!std::isfinite(p.visibility_slope) || p.visibility_slope < 0.0f) bad("visibility_slope must be >= 0");
+  if (!std::isfinite(p.visibility_extent) || p.visibility_extent < 0.0f) bad("visibility_extent must be >= 0");
   if (!std::isfinite(p.zbuffer_footprint) || p.zbuffer_footprint <= 0.0f) bad("zbuffer_footprint must be > 0");
 }
 
@@ -944,7 +959,8 @@ void detectOcclusionLine(const float* key, float sign, const float* depth, std::
   switch (p.method) {
     case OcclusionMethod::kPaper: paperLine(key, sign, status, start, stride, n, p.alpha); break;
     case OcclusionMethod::kImproved: improvedLine(key, sign, depth, status, start, stride, n, p, footprint); break;
-    default: break;  // none; z-buffer is not a scan-line method
+    case OcclusionMethod::kVisibility: detectVisibilityLine(key, sign, status, start, stride, n, p, footprint); break;
+    default: break;  // none; the z-buffers are not scan-line methods
   }
 }
 
@@ -974,42 +990,6 @@ void detectOcclusionScan(const float* u, const float* v, const float* depth, std
       const std::ptrdiff_t start = plan.reverse ? static_cast<std::ptrdiff_t>(height - 1) * width + c : c;
       detectOcclusionLine(v, sign, depth, status, start, plan.reverse ? -width : width, height, p, footprint);
     }
-  }
-}
-
-void detectOcclusionZBuffer(const float* u, const float* v, const float* depth, const float* footprint_x,
-                            const float* footprint_y, std::uint8_t* status, std::size_t n, int image_width,
-                            int image_height, const OcclusionParams& p, float* zbuf) {
-  const float inf = std::numeric_limits<float>::infinity();
-  std::fill(zbuf, zbuf + static_cast<std::size_t>(image_width) * image_height, inf);
-  auto box = [&](std::size_t i, int& x0, int& x1, int& y0, int& y1) {
-    float hx = footprint_x ? footprint_x[i] * p.zbuffer_footprint : 0.0f;
-    float hy = footprint_y ? footprint_y[i] * p.zbuffer_footprint : 0.0f;
-    if (!(hx > 0.0f)) hx = 0.0f;
-    if (!(hy > 0.0f)) hy = 0.0f;
-    x0 = std::max(0, static_cast<int>(std::lround(u[i] - hx)));
-    x1 = std::min(image_width - 1, static_cast<int>(std::lround(u[i] + hx)));
-    y0 = std::max(0, static_cast<int>(std::lround(v[i] - hy)));
-    y1 = std::min(image_height - 1, static_cast<int>(std::lround(v[i] + hy)));
-  };
-  // Pass 1: splat. Points outside the image but in front of the camera still occlude what is inside.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (status[i] == kNoDepth || !std::isfinite(u[i]) || !std::isfinite(v[i])) continue;
-    int x0, x1, y0, y1;
-    box(i, x0, x1, y0, y1);
-    const float z = depth[i];
-    for (int y = y0; y <= y1; ++y) {
-      float* row = zbuf + static_cast<std::size_t>(y) * image_width;
-      for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], z);
-    }
-  }
-  // Pass 2: a point is occluded if the buffer at its own pixel holds a clearly nearer surface.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (status[i] != kVisible) continue;
-    const int x = std::min(image_width - 1, std::max(0, static_cast<int>(std::lround(u[i]))));
-    const int y = std::min(image_height - 1, std::max(0, static_cast<int>(std::lround(v[i]))));
-    const float zmin = zbuf[static_cast<std::size_t>(y) * image_width + x];
-    if (depth[i] > zmin * (1.0f + p.zbuffer_tolerance)) status[i] = kOccluded;
   }
 }
 

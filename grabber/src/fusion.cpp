@@ -653,7 +653,7 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
 int Fuser::bandRows(int height) const {
   // Only row scans split into bands: every row is scanned on its own, so a band of rows gives the same
   // statuses as the whole frame. Column scans and the z-buffer (one buffer for the whole image) do not.
-  bool rows = options_.occlusion.method != OcclusionMethod::kZBuffer;
+  bool rows = options_.occlusion.method != OcclusionMethod::kZBuffer && options_.occlusion.method != OcclusionMethod::kMesh;
   for (const CameraVisibility& cam : cams_) rows = rows && cam.plan().along_rows;
   if (!rows || height <= 0) return std::max(height, 1);
   if (options_.band_rows > 0) return std::min(options_.band_rows, height);

@@ -1,5 +1,7 @@
 #include <tricam/visibility.h>
 
+#include <cmath>
+
 namespace tricam {
 
 CameraVisibility::CameraVisibility(const CameraModel& camera, const Pose& tof_to_camera, double tof_fx)
@@ -9,6 +11,8 @@ CameraVisibility::CameraVisibility(const CameraModel& camera, const Pose& tof_to
   footprint_scale_ = static_cast<float>(0.5 * (tof_fx > 0 ? camera.fx / tof_fx : 1.0));
   key_footprint_u_ = 2.0f * footprint_scale_;
   key_footprint_v_ = key_footprint_u_ * static_cast<float>(camera.fy / camera.fx);
+  // Parallax in colour pixels of a point at camera depth z is parallax_scale_ / z (focal length × baseline).
+  parallax_scale_ = static_cast<float>(std::hypot(camera.fx * o[0], camera.fy * o[1]));
 }
 
 void CameraVisibility::reserve(std::size_t n, const OcclusionParams& p) {
@@ -18,10 +22,12 @@ void CameraVisibility::reserve(std::size_t n, const OcclusionParams& p) {
     zc_.resize(n);
     status_.resize(n);
   }
-  if (p.method == OcclusionMethod::kZBuffer) {
+  if (p.method == OcclusionMethod::kZBuffer || p.method == OcclusionMethod::kMesh) {
     const CameraModel& m = projector_.model();
-    fpx_.resize(n);
-    fpy_.resize(n);
+    if (p.method == OcclusionMethod::kZBuffer) {
+      fpx_.resize(n);
+      fpy_.resize(n);
+    }
     zbuf_.resize(static_cast<std::size_t>(m.width) * m.height);
   }
 }
@@ -36,6 +42,7 @@ void CameraVisibility::compute(const XyzView& xyz, const OcclusionParams& p, boo
     case OcclusionMethod::kNone: break;
     case OcclusionMethod::kPaper:
     case OcclusionMethod::kImproved:
+    case OcclusionMethod::kVisibility:
       detectOcclusionScan(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, plan_, p,
                           plan_.along_rows ? key_footprint_u_ : key_footprint_v_);
       break;
@@ -48,9 +55,13 @@ void CameraVisibility::compute(const XyzView& xyz, const OcclusionParams& p, boo
         fpy_[i] = f * aspect;
       }
       detectOcclusionZBuffer(u_.data(), v_.data(), zc_.data(), fpx_.data(), fpy_.data(), status_.data(), n, m.width,
-                             m.height, p, zbuf_.data());
+                             m.height, p, zbuf_.data(), parallax_scale_);
       break;
     }
+    case OcclusionMethod::kMesh:
+      detectOcclusionMesh(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, m.width, m.height,
+                          p, zbuf_.data(), parallax_scale_);
+      break;
   }
 }
 

@@ -25,14 +25,17 @@ enum class OcclusionMethod {
   kPaper,     ///< the paper's steps 1–5, exactly (strict comparisons, NaN as IEEE compares it)
   kImproved,  ///< running-extreme scan with far-end dilation, invalid-pixel skipping and an outlier guard
   kZBuffer,   ///< splat each point's footprint into a min-depth buffer at colour resolution
+  kMesh,      ///< rasterise the ToF grid as triangles into an inverse-depth buffer at colour resolution
+  kVisibility,  ///< exact 1-D visibility along each scan line at ToF resolution (the default)
 };
 
-/// "none", "paper", "improved", "zbuffer". Throws std::invalid_argument naming the accepted values.
+/// "none", "paper", "improved", "zbuffer", "mesh", "visibility" ("default" = visibility). Throws
+/// std::invalid_argument naming the accepted values.
 OcclusionMethod parseOcclusionMethod(const std::string& name);
 const char* toString(OcclusionMethod m);
 
 struct OcclusionParams {
-  OcclusionMethod method = OcclusionMethod::kImproved;
+  OcclusionMethod method = OcclusionMethod::kVisibility;
   /// Run-proportional widening: a run of k points is marked over ⌊k(1+α)+0.5⌋ points (paper: α ∈ [0, 1]).
   float alpha = 0.0f;
   /// Improved: extra points marked after each occluded run ends (the far edge). Middlebury's exact ground
@@ -56,10 +59,33 @@ struct OcclusionParams {
   /// Improved: a point nearer than both scan neighbours by more than this fraction of their depth is an
   /// isolated outlier and is not used as an occluder. 0 = off.
   float outlier_guard = 0.1f;
-  /// Z-buffer: a point is occluded if its depth exceeds the buffer's by more than this fraction.
-  float zbuffer_tolerance = 0.01f;
+  /// Z-buffer and mesh: a point is occluded when the buffer at its colour pixel holds a surface nearer by more
+  /// than this parallax (colour pixels; needs the rig's parallax scale, see detectOcclusionZBuffer) ...
+  float zbuffer_tolerance_px = 1.0f;
+  /// ... and deeper than the buffer by more than this fraction of the buffer's depth (0 = no relative test) ...
+  float zbuffer_tolerance = 0.0f;
+  /// ... and by more than this absolute depth (metres; 0 = no absolute test).
+  float zbuffer_tolerance_abs = 0.0f;
   /// Z-buffer: footprint scale (1 = one ToF pixel's projected size).
   float zbuffer_footprint = 1.0f;
+  /// Mesh: no triangle joins two ToF neighbours whose parallax differs by more than this (colour pixels):
+  /// such a pair straddles a depth discontinuity.
+  float mesh_discontinuity_px = 1.0f;
+  /// Visibility: a point is occluded when a nearer surface covers its colour pixel's centre and lies more
+  /// than this parallax (colour pixels) in front of it.
+  float visibility_tolerance_px = 1.0f;
+  /// Visibility: two neighbouring points of a scan line are one surface unless their parallax differs by more
+  /// than this many ToF-pixel footprints (a depth discontinuity) ...
+  float visibility_discontinuity = 1.0f;
+  /// ... or, when > 0, the step continues the slope of a neighbouring step within this many footprints (a
+  /// steep surface, sampled sparsely by the ToF camera, stays one surface). 0 = no slope continuation.
+  float visibility_slope = 0.5f;
+  /// Visibility: the first and last point of each surface cover this many footprints beyond their centre
+  /// (0.5 = the ToF pixel's own extent; 0.25, chosen once on the 13 Middlebury scenes, lies between the mesh (0) and that).
+  float visibility_extent = 0.25f;
+  /// Visibility: a single point nearer than both scan neighbours by more than the discontinuity is an
+  /// isolated outlier and is left out (it hides nothing; its neighbours are joined across it).
+  bool visibility_guard = true;
 };
 
 /// Throws std::invalid_argument if a parameter is out of range (α ∉ [0, 1] for paper mode, negative values).
@@ -89,10 +115,28 @@ void detectOcclusionLine(const float* key, float sign, const float* depth, std::
 void detectOcclusionScan(const float* u, const float* v, const float* depth, std::uint8_t* status, int width,
                          int height, const ScanPlan& plan, const OcclusionParams& p, float footprint = 1.0f);
 
-/** \brief Z-buffer comparison detector. `footprint_x/y` give each point's half extent in colour pixels
- * (NaN or ≤ 0 ⇒ a single pixel). `zbuf` is caller-provided scratch of image_width × image_height floats. */
+/** \brief Z-buffer comparison detector. Each point covers the colour pixels whose centres lie inside its
+ * footprint, u − fx < x ≤ u + fx (likewise y), `footprint_x/y` being half extents in colour pixels (NaN or
+ * ≤ 0 ⇒ the pixel its projection falls in); the buffer keeps the nearest depth. A point is then tested at its
+ * own pixel (⌊u + ½⌋, ⌊v + ½⌋). `parallax_scale` = colour focal length × baseline along the scan, so that
+ * parallax_scale / depth is a point's parallax in colour pixels; ≤ 0 ⇒ no parallax test (depth tolerances
+ * only). `zbuf` is caller-provided scratch of image_width × image_height floats. */
 void detectOcclusionZBuffer(const float* u, const float* v, const float* depth, const float* footprint_x,
                             const float* footprint_y, std::uint8_t* status, std::size_t n, int image_width,
-                            int image_height, const OcclusionParams& p, float* zbuf);
+                            int image_height, const OcclusionParams& p, float* zbuf, float parallax_scale = 0.0f);
+
+/** \brief Mesh z-buffer detector over a width × height organized grid: every 2 × 2 block of valid points is
+ * drawn into the colour image as two triangles with interpolated inverse depth (a triangle whose corners'
+ * parallax differs by more than p.mesh_discontinuity_px along an edge is left out), keeping the nearest
+ * surface per pixel; then each point is tested at its own pixel as in detectOcclusionZBuffer. `buf` is
+ * caller-provided scratch of image_width × image_height floats. `parallax_scale` as for the z-buffer (≤ 0 ⇒
+ * parallax in units of inverse depth). */
+void detectOcclusionMesh(const float* u, const float* v, const float* depth, std::uint8_t* status, int width,
+                         int height, int image_width, int image_height, const OcclusionParams& p, float* buf,
+                         float parallax_scale);
+
+/** \brief Exact 1-D visibility along one scan line (method kVisibility), arguments as detectOcclusionLine. */
+void detectVisibilityLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_t start,
+                          std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint);
 
 }  // namespace tricam

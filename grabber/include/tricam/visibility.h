@@ -40,6 +40,7 @@ class CameraVisibility {
   double centre_[3] = {0, 0, 0};
   float footprint_scale_ = 0.5f;
   float key_footprint_u_ = 1.0f, key_footprint_v_ = 1.0f;  // one ToF pixel in colour pixels
+  float parallax_scale_ = 0.0f;  // colour focal length × baseline: parallax (colour pixels) = this / depth
   AlignedVector<float> u_, v_, zc_, fpx_, fpy_, zbuf_;  // 64-byte aligned, as the kernels' vectors
   AlignedVector<std::uint8_t> status_;
 };

@@ -1,5 +1,5 @@
 # Shared helpers of the command-line tools (argument parsing, JSON, plots) and the evaluation library.
-add_library(tricam_tools_common src/cli.cpp src/eval.cpp src/scene_eval.cpp)
+add_library(tricam_tools_common src/cli.cpp src/eval.cpp src/middlebury_set.cpp src/scene_eval.cpp)
 target_include_directories(tricam_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tricam_tools_common PUBLIC tricam_core tricam_sim PRIVATE opencv_imgcodecs opencv_imgproc)
 

@@ -6,23 +6,34 @@
 
 #include <tricam/cli.h>
 #include <tricam/eval.h>
+#include <tricam/middlebury_set.h>
 #include <tricam/scene_eval.h>
 
 namespace {
 
 const char* kUsage =
-    "usage: tricam-occlusion-eval --middlebury DIR --scale S [--method paper|improved|zbuffer|none]\n"
+    "usage: tricam-occlusion-eval --middlebury DIR --scale S\n"
+    "                             [--method visibility|paper|improved|zbuffer|mesh|none]\n"
     "                             [--alpha A] [--json] [--plot F.png]\n"
     "                             [--dilation N] [--margin M] [--min-parallax P] [--connect C] [--tolerance T]\n"
     "                             [--guard G] [--quantize] [--outliers FRACTION [--seed S]]\n"
+    "                             [--zbuffer-tolerance-px P] [--zbuffer-tolerance REL] [--zbuffer-tolerance-abs M]\n"
+    "                             [--footprint F] [--mesh-discontinuity P] [--visibility-tolerance P]\n"
+    "                             [--visibility-discontinuity D] [--visibility-slope S] [--visibility-extent E]\n"
+    "                             [--no-visibility-guard]\n"
+    "       tricam-occlusion-eval --middlebury-set DIR [--middlebury-set DIR2 ...] [--repeats N] [--json]\n"
+    "                             [detector options as above]\n"
     "       tricam-occlusion-eval --scene FILE [--frames N] [--method ...] [--alpha A] [--json] [--plot F.png]\n"
     "                             [--include-mixed] [--threads T] [detector options as above]\n"
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
     "  camera to its right), or per colour camera on the virtual rig's exact ground truth, where it also\n"
     "  reports the ghost-colour and coverage fractions after two-camera compensation. Without --method it\n"
-    "  runs the default detector (improved). On Middlebury it also counts the occluder-edge pixels whose match\n"
+    "  runs the default detector (visibility). On Middlebury it also counts the occluder-edge pixels whose match\n"
     "  falls exactly on a colour-pixel boundary (ties the ground truth's quantized check decides by rounding)\n"
-    "  and scores the detector with those left out.\n";
+    "  and scores the detector with those left out.\n"
+    "  --middlebury-set runs every scene folder under DIR (scale from its `scale` file, else tsukuba 16, venus 8,\n"
+    "  teddy 4) with paper (alpha 0), improved, zbuffer, mesh and the selected detector, and prints P / R / F1\n"
+    "  per scene, min and mean F1 and the detection time per frame of each.\n";
 
 struct Row {
   std::string label;
@@ -36,6 +47,110 @@ std::string label(const tricam::OcclusionParams& p) {
   if (p.method == tricam::OcclusionMethod::kPaper || p.method == tricam::OcclusionMethod::kImproved)
     s << " a=" << std::setprecision(2) << p.alpha;
   return s.str();
+}
+
+/// --middlebury-set: every scene folder, every detector, one table.
+int runSet(const tricam::cli::Args& args, const tricam::OcclusionParams& chosen) {
+  using namespace tricam;
+  std::vector<NamedDetector> dets;
+  auto add = [&](const std::string& name, OcclusionMethod m) {
+    OcclusionParams p = chosen;
+    p.method = m;
+    if (m == OcclusionMethod::kPaper) p.alpha = 0.0f;
+    dets.push_back({name, p});
+  };
+  add("paper", OcclusionMethod::kPaper);
+  add("improved", OcclusionMethod::kImproved);
+  add("zbuffer", OcclusionMethod::kZBuffer);
+  add("mesh", OcclusionMethod::kMesh);
+  if (chosen.method != OcclusionMethod::kPaper && chosen.method != OcclusionMethod::kImproved &&
+      chosen.method != OcclusionMethod::kZBuffer && chosen.method != OcclusionMethod::kMesh)
+    add(toString(chosen.method), chosen.method);
+  const int repeats = args.getInt("repeats", 5);
+  if (repeats < 1) throw cli::UsageError("--repeats must be at least 1");
+  MiddleburySetResult all;
+  for (const std::string& dir : args.getAll("middlebury-set")) {
+    MiddleburySetResult r = evaluateMiddleburySet(dir, dets, repeats);
+    for (std::size_t k = 0; k < r.scenes.size(); ++k) {
+      all.scenes.push_back(r.scenes[k]);
+      all.scales.push_back(r.scales[k]);
+      all.result.push_back(r.result[k]);
+      all.detect_us.push_back(r.detect_us[k]);
+    }
+  }
+  const std::size_t nd = dets.size(), ns = all.scenes.size();
+  std::vector<double> fmin(nd, 1.0), fmean(nd, 0.0), us(nd, 0.0);
+  for (std::size_t s = 0; s < ns; ++s)
+    for (std::size_t d = 0; d < nd; ++d) {
+      const double f = all.result[s][d].occlusion.f1();
+      fmin[d] = std::min(fmin[d], f);
+      fmean[d] += f / double(ns);
+      us[d] += all.detect_us[s][d] / double(ns);
+    }
+  const bool json = args.has("json");
+  std::ostream& out = json ? std::cerr : std::cout;
+  char buf[128];
+  out << "occlusion only (matches off the image excluded): precision / recall / F1\n";
+  std::snprintf(buf, sizeof buf, "%-12s", "scene");
+  out << buf;
+  for (const auto& d : dets) {
+    std::snprintf(buf, sizeof buf, " | %-20s", d.name.c_str());
+    out << buf;
+  }
+  out << "\n";
+  for (std::size_t s = 0; s < ns; ++s) {
+    std::snprintf(buf, sizeof buf, "%-12s", all.scenes[s].c_str());
+    out << buf;
+    for (std::size_t d = 0; d < nd; ++d) {
+      const Scores& o = all.result[s][d].occlusion;
+      std::snprintf(buf, sizeof buf, " | %.3f %.3f %.4f", o.precision(), o.recall(), o.f1());
+      out << buf;
+    }
+    out << "\n";
+  }
+  auto summary = [&](const char* name, const std::vector<double>& v, const char* fmt) {
+    std::snprintf(buf, sizeof buf, "%-12s", name);
+    out << buf;
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, fmt, x);
+      out << buf;
+    }
+    out << "\n";
+  };
+  summary("min F1", fmin, " |               %.4f");
+  summary("mean F1", fmean, " |               %.4f");
+  summary("detect us", us, " |          %9.1f");
+  out << "(detect us: detection time per frame, projection excluded, fastest of " << repeats
+      << " runs, mean over the scenes)\n";
+  if (json) {
+    cli::Json j(std::cout);
+    j.beginObject();
+    j.beginArray("scenes");
+    for (std::size_t s = 0; s < ns; ++s) {
+      j.beginObject().value("name", all.scenes[s]).value("scale", all.scales[s]);
+      j.beginObject("methods");
+      for (std::size_t d = 0; d < nd; ++d) {
+        const MiddleburyResult& m = all.result[s][d];
+        j.beginObject(dets[d].name)
+            .value("precision", m.occlusion.precision())
+            .value("recall", m.occlusion.recall())
+            .value("f1", m.occlusion.f1())
+            .value("f1_not_visible", m.not_visible.f1())
+            .value("f1_without_ties", m.occlusion_without_ties.f1())
+            .value("detect_us", all.detect_us[s][d])
+            .endObject();
+      }
+      j.endObject().endObject();
+    }
+    j.endArray();
+    j.beginObject("summary");
+    for (std::size_t d = 0; d < nd; ++d)
+      j.beginObject(dets[d].name).value("f1_min", fmin[d]).value("f1_mean", fmean[d]).value("detect_us", us[d]).endObject();
+    j.endObject();
+    j.endObject();
+    std::cout << "\n";
+  }
+  return 0;
 }
 
 void writeSceneResult(tricam::cli::Json& j, const tricam::SceneEvalResult& r) {
@@ -173,13 +288,15 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads"});
+    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
-    if (args.has("scene") && args.has("middlebury")) throw cli::UsageError("give --scene or --middlebury, not both");
-    if (!args.has("scene") && !args.has("middlebury")) throw cli::UsageError("--middlebury DIR or --scene FILE is required");
+    if (int(args.has("scene")) + int(args.has("middlebury")) + int(args.has("middlebury-set")) > 1)
+      throw cli::UsageError("give one of --scene, --middlebury, --middlebury-set");
+    if (!args.has("scene") && !args.has("middlebury") && !args.has("middlebury-set"))
+      throw cli::UsageError("--middlebury DIR, --middlebury-set DIR or --scene FILE is required");
     OcclusionParams chosen;  // the default detector
     if (args.has("method")) chosen.method = parseOcclusionMethod(args.get("method"));
     chosen.alpha = static_cast<float>(args.getDouble("alpha", chosen.alpha));
@@ -191,8 +308,20 @@ int main(int argc, char** argv) {
     chosen.connect = static_cast<float>(args.getDouble("connect", chosen.connect));
     if (args.has("quantize")) chosen.quantize = true;
     if (args.has("no-quantize")) chosen.quantize = false;
+    auto getf = [&](const char* name, float& v) { v = static_cast<float>(args.getDouble(name, v)); };
+    getf("zbuffer-tolerance-px", chosen.zbuffer_tolerance_px);
+    getf("zbuffer-tolerance", chosen.zbuffer_tolerance);
+    getf("zbuffer-tolerance-abs", chosen.zbuffer_tolerance_abs);
+    getf("footprint", chosen.zbuffer_footprint);
+    getf("mesh-discontinuity", chosen.mesh_discontinuity_px);
+    getf("visibility-tolerance", chosen.visibility_tolerance_px);
+    getf("visibility-discontinuity", chosen.visibility_discontinuity);
+    getf("visibility-slope", chosen.visibility_slope);
+    getf("visibility-extent", chosen.visibility_extent);
+    if (args.has("no-visibility-guard")) chosen.visibility_guard = false;
     validate(chosen);
     if (args.has("scene")) return runScene(args, chosen);
+    if (args.has("middlebury-set")) return runSet(args, chosen);
     if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
     MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
     if (args.has("outliers")) {

@@ -9,6 +9,7 @@ add_executable(tricam-test-core
   test_rig.cpp
   test_mapping.cpp
   test_occlusion.cpp
+  test_detectors.cpp
   test_fusion.cpp)
 target_link_libraries(tricam-test-core PRIVATE tricam_core tricam_occlusion opencv_core opencv_calib3d
                       GTest::gtest GTest::gtest_main)

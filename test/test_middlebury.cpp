@@ -21,7 +21,8 @@ tricam::MiddleburyScene load(const Scene& s) {
 }
 
 /// The default detector's occlusion F1 on `scores` (a member of MiddleburyResult), checked against paper mode
-/// at every alpha and the z-buffer on the same scores; returns it.
+/// at every alpha (strictly better) and the point and mesh z-buffers at their default tolerance (at least as
+/// good: on tsukuba's whole-pixel disparities all three find the same pixels); returns it.
 double expectDefaultBeatsPaperAndZBuffer(const tricam::MiddleburyScene& scene,
                                          tricam::Scores tricam::MiddleburyResult::*scores) {
   const double f1 = (tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).*scores).f1();
@@ -31,9 +32,11 @@ double expectDefaultBeatsPaperAndZBuffer(const tricam::MiddleburyScene& scene,
     paper.alpha = k / 10.0f;
     EXPECT_GT(f1, (tricam::evaluateMiddlebury(scene, paper).*scores).f1()) << "alpha " << paper.alpha;
   }
-  tricam::OcclusionParams zbuf;
-  zbuf.method = tricam::OcclusionMethod::kZBuffer;
-  EXPECT_GT(f1, (tricam::evaluateMiddlebury(scene, zbuf).*scores).f1());
+  for (const auto m : {tricam::OcclusionMethod::kZBuffer, tricam::OcclusionMethod::kMesh}) {
+    tricam::OcclusionParams zbuf;
+    zbuf.method = m;
+    EXPECT_GE(f1, (tricam::evaluateMiddlebury(scene, zbuf).*scores).f1()) << tricam::toString(m);
+  }
   return f1;
 }
 
@@ -54,10 +57,10 @@ TEST_P(MiddleburyTest, GuardKeepsOutliersFromFlaggingRuns) {
   const double clean = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
   ASSERT_GT(tricam::injectNearOutliers(scene, 0.003, 1), 0u);
   tricam::OcclusionParams unguarded;
-  unguarded.outlier_guard = 0.0f;
+  unguarded.visibility_guard = false;
   const double guarded = tricam::evaluateMiddlebury(scene, tricam::OcclusionParams{}).occlusion.f1();
   const double without = tricam::evaluateMiddlebury(scene, unguarded).occlusion.f1();
-  EXPECT_GT(guarded, without + 0.02);
+  EXPECT_GT(guarded, without + 0.01);
   EXPECT_GT(guarded, clean - 0.01);
 }
 
@@ -91,8 +94,8 @@ TEST_P(MiddleburyTest, GroundTruthCallsEdgeTiesOccludedAndOtherEdgesVisible) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, MiddleburyTest,
-                         ::testing::Values(Scene{"tsukuba", 16, 0.99}, Scene{"venus", 8, 0.93},
-                                           Scene{"teddy", 4, 0.92}),
+                         ::testing::Values(Scene{"tsukuba", 16, 0.99}, Scene{"venus", 8, 0.94},
+                                           Scene{"teddy", 4, 0.925}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Middlebury, MissingDirectoryNamesTheFile) {

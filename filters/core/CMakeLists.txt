@@ -7,6 +7,9 @@ add_library(tricam_core
   src/rig.cpp
   src/occlusion.cpp
   src/occlusion_reference.cpp
+  src/zbuffer.cpp
+  src/mesh_zbuffer.cpp
+  src/visibility_scan.cpp
   src/mapping.cpp
   src/visibility.cpp
   src/fusion.cpp

@@ -1,6 +1,6 @@
 # tricam::eval — scoring occlusion detection against ground truth: Middlebury stereo pairs (the left view as the
 # depth camera) and the virtual rig's frame sets (occlusion, ghost colour, coverage).
-add_library(tricam_eval src/eval.cpp src/scene_eval.cpp)
+add_library(tricam_eval src/eval.cpp src/middlebury_set.cpp src/scene_eval.cpp)
 add_library(tricam::eval ALIAS tricam_eval)
 set_target_properties(tricam_eval PROPERTIES EXPORT_NAME eval)
 target_include_directories(tricam_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -105,9 +105,7 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
         if (hits++ == 0) {
           first_object = hit.object;
           first_primitive = hit.primitive;
-        } else if (first_object != hit.object) {
-          mixed = true;
-        } else if (first_primitive != hit.primitive) {
+        } else if (first_object != hit.object || first_primitive != hit.primitive) {
           several_faces = true;
         }
         dmin = std::min(dmin, hit.t);
@@ -143,10 +141,12 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
           }
         }
       }
-      // Mixed: returns from different objects, hits and misses, or — on one object — from different faces
-      // (a box edge, a mesh folding over itself) more than mixed_depth_m apart. One face seen at a grazing
-      // angle spreads in depth too, but it is one continuous surface, not a flying pixel.
-      if ((hits > 0 && misses > 0) || (several_faces && dmax - dmin > params_.mixed_depth_m)) mixed = true;
+      // Mixed: returns from different surfaces (objects, or faces of one object: a box edge, a mesh folding
+      // over itself) more than mixed_depth_m apart, so that the summed phase puts the point between them. Two
+      // surfaces at the same depth (an object standing on another) give the right depth, and so does a pixel
+      // whose other rays meet nothing (they return no light). One face seen at a grazing angle spreads in
+      // depth too, but it is one continuous surface, not a flying pixel.
+      if (several_faces && dmax - dmin > params_.mixed_depth_m) mixed = true;
 
       if (truth) {
         Ray ray;

@@ -29,8 +29,8 @@ struct TofFrame : TofImage {
 /** \brief Exact ground truth for the ToF pixels: the surface point the pixel's centre ray meets (ToF frame,
  * NaN if none), that surface's object index (−1 = none) and albedo (0xFFRRGGBB, encoded as the CCD would
  * show it under ambient + full diffuse light = 1), and whether the pixel's sub-rays straddle a depth edge
- * (a "mixed" or flying pixel: different objects, hits and misses, or different faces of one object more
- * than TofParams::mixed_depth_m apart). */
+ * (a "mixed" or flying pixel: returns from different surfaces — objects, or faces of one object — more than
+ * TofParams::mixed_depth_m apart in depth). */
 struct TofTruth {
   std::vector<float> x, y, z;
   std::vector<int> object;

@@ -18,7 +18,8 @@ namespace {
 
 const char* kUsage =
     "usage: tricam-grab [--device D] [--frames N] [--out DIR] [--no-pcd] [--record DIR] [--json]\n"
-    "                   [--method improved|paper|zbuffer|none] [--alpha A] [--policy primary|most-direct]\n"
+    "                   [--method visibility|improved|paper|zbuffer|mesh|none] [--alpha A]\n"
+    "                   [--policy primary|most-direct] [--mixed keep|uncolour|drop]\n"
     "                   [--no-compensation] [--cameras NAME,NAME] [--tolerance SECONDS]\n"
     "  Fuses N frame sets (default 10) from device D (default: the virtual rig's demo scene, paper_fig7) and\n"
     "  writes per frame DIR/NNNNNN_rgba.pcd (PointXYZRGBA) and DIR/NNNNNN_fused.pcd (the validity type) in\n"
@@ -26,7 +27,8 @@ const char* kUsage =
     "  repeat&trigger&preload] | a recording directory | a rig YAML file with a devices node (hardware).\n"
     "  --record DIR also writes the raw frame sets as a recording that playback:DIR reproduces bit for bit.\n"
     "  Per frame it prints the points, the fraction occluded in each camera, the fraction compensated\n"
-    "  (coloured although the first camera cannot see it) and the fraction without colour.\n";
+    "  (coloured although the first camera cannot see it) and the fraction without colour. --mixed sets what\n"
+    "  becomes of mixed (flying) pixels: kept and coloured, kept without colour (default), or dropped (NaN).\n";
 
 struct Totals {
   std::size_t frames = 0, points = 0, no_colour = 0, compensated = 0;
@@ -39,7 +41,7 @@ int main(int argc, char** argv) {
   using namespace tricam;
   try {
     cli::Args args(argc, argv, {"json", "help", "no-compensation", "no-pcd"},
-                   {"device", "frames", "out", "record", "method", "alpha", "policy", "cameras", "tolerance"});
+                   {"device", "frames", "out", "record", "method", "alpha", "policy", "cameras", "tolerance", "mixed"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
     gopt.fusion.occlusion.alpha = static_cast<float>(args.getDouble("alpha", 0));
     validate(gopt.fusion.occlusion);
     if (args.has("policy")) gopt.fusion.policy = parseCompensationPolicy(args.get("policy"));
+    if (args.has("mixed")) gopt.fusion.mixed_policy = parseMixedPolicy(args.get("mixed"));
     gopt.fusion.compensate = !args.has("no-compensation");
 
     auto grabber = std::make_unique<TricamGrabber>(args.get("device", ""), gopt);

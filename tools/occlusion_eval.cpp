@@ -25,6 +25,8 @@ const char* kUsage =
     "                             [detector options as above]\n"
     "       tricam-occlusion-eval --scene FILE [--frames N] [--method ...] [--alpha A] [--json] [--plot F.png]\n"
     "                             [--include-mixed] [--threads T] [detector options as above]\n"
+    "                             [--mixed keep|uncolour|drop] [--no-mixed-filter] [--mixed-abs M]\n"
+    "                             [--mixed-rel R] [--mixed-sigmas K]\n"
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
     "  camera to its right), or per colour camera on the virtual rig's exact ground truth, where it also\n"
     "  reports the ghost-colour and coverage fractions after two-camera compensation. Without --method it\n"
@@ -33,7 +35,11 @@ const char* kUsage =
     "  and scores the detector with those left out.\n"
     "  --middlebury-set runs every scene folder under DIR (scale from its `scale` file, else tsukuba 16, venus 8,\n"
     "  teddy 4) with paper (alpha 0), improved, zbuffer, mesh and the selected detector, and prints P / R / F1\n"
-    "  per scene, min and mean F1 and the detection time per frame of each.\n";
+    "  per scene, min and mean F1 and the detection time per frame of each.\n"
+    "  --scene also scores the mixed-pixel (flying-pixel) detector against the ground truth and applies --mixed\n"
+    "  to the points it marks (default uncolour); --include-mixed counts the ground truth's mixed pixels in every\n"
+    "  score. JSON per detector: cameras[] {name, precision, recall, f1, occluded_points, f1_not_visible},\n"
+    "  f1_min, ghost_fraction, coverage_fraction, mixed_detection {precision, recall, f1, true_mixed}.\n";
 
 struct Row {
   std::string label;
@@ -167,6 +173,13 @@ void writeSceneResult(tricam::cli::Json& j, const tricam::SceneEvalResult& r) {
   }
   j.endArray();
   j.value("f1_min", r.f1Min()).value("ghost_fraction", r.ghostFraction()).value("coverage_fraction", r.coverageFraction());
+  const tricam::Scores& md = r.mixed_detection;
+  j.beginObject("mixed_detection")
+      .value("precision", md.precision())
+      .value("recall", md.recall())
+      .value("f1", md.f1())
+      .value("true_mixed", static_cast<double>(md.tp + md.fn))
+      .endObject();
 }
 
 std::string sceneLine(const std::string& name, const tricam::SceneEvalResult& r) {
@@ -194,8 +207,15 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
   const bool mixed = args.has("include-mixed");
   std::cerr << "rendering " << frames << " frame sets of " << scene.name << " ...\n";
   const std::vector<RenderedFrame> data = renderFrames(rig, frames);
+  FusionOptions base;
+  base.mixed_policy = parseMixedPolicy(args.get("mixed", "uncolour"));
+  base.mixed.enabled = !args.has("no-mixed-filter");
+  base.mixed.depth_rel = static_cast<float>(args.getDouble("mixed-rel", base.mixed.depth_rel));
+  base.mixed.depth_abs = static_cast<float>(args.getDouble("mixed-abs", base.mixed.depth_abs));
+  base.mixed.noise_sigmas = static_cast<float>(args.getDouble("mixed-sigmas", base.mixed.noise_sigmas));
+  validate(base.mixed);
   auto score = [&](const OcclusionParams& p) {
-    FusionOptions o;
+    FusionOptions o = base;
     o.occlusion = p;
     return evaluateScene(rig, data, o, mixed);
   };
@@ -225,6 +245,14 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
   std::ostream& out = json ? std::cerr : std::cout;
   out << "scene " << scene.name << ": " << frames << " frames, " << main_result.valid << " scored points"
       << (mixed ? " (mixed pixels included: " : " (mixed pixels excluded: ") << main_result.mixed << ")\n";
+  {
+    const Scores& md = main_result.mixed_detection;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "mixed-pixel detector: P %.4f R %.4f F1 %.4f (%zu true, %zu flagged); policy %s\n",
+                  md.precision(), md.recall(), md.f1(), static_cast<std::size_t>(md.tp + md.fn),
+                  static_cast<std::size_t>(md.tp + md.fp), toString(base.mixed_policy));
+    out << buf;
+  }
   out << sceneLine("selected " + label(chosen), main_result) << sceneLine("paper a=0.5", paper05)
       << sceneLine("zbuffer", zres) << sceneLine("none", nres);
   out << "alpha sweep (occlusion F1, lowest camera):\n  alpha | paper  | improved\n";
@@ -288,7 +316,7 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent"});
+    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard", "no-mixed-filter"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent", "mixed", "mixed-rel", "mixed-abs", "mixed-sigmas"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;

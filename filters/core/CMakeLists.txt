@@ -10,6 +10,7 @@ add_library(tricam_core
   src/zbuffer.cpp
   src/mesh_zbuffer.cpp
   src/visibility_scan.cpp
+  src/mixed_pixels.cpp
   src/mapping.cpp
   src/visibility.cpp
   src/fusion.cpp

@@ -376,7 +376,12 @@ void TricamGrabber::process(MatchedSet& set) {
   header.stamp = static_cast<std::uint64_t>(std::llround(std::max(0.0, set.tof.timestamp) * 1e6));
   header.seq = static_cast<std::uint32_t>(index);
   header.frame_id = "tricam_tof_optical_frame";
-  if (want_rgba || want_fused) fuser_->fuse(xyz, images, fused_);
+  if (want_rgba || want_fused) {
+    TofCues cues;
+    if (tof.amplitude.size() == tof.size()) cues.amplitude = tof.amplitude.data();
+    if (tof.confidence.size() == tof.size()) cues.confidence = tof.confidence.data();
+    fuser_->fuse(xyz, images, fused_, cues);
+  }
   bool first = true;
   auto noteLatency = [&] {
     if (!first) return;

@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <pcl/filters/passthrough.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 
+#include <tricam/cloud/cloud.h>
 #include <tricam/cloud/point_types.h>
 
 namespace {
@@ -50,7 +52,7 @@ TEST(PointFused, LayoutAndFields) {
   std::vector<std::string> names;
   for (const auto& f : fields) names.push_back(f.name);
   EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "rgba", "visible", "occluded", "source", "amplitude",
-                                             "confidence"}));
+                                             "confidence", "mixed"}));
   PointFused p;
   p.r = 10;
   p.g = 20;
@@ -123,6 +125,41 @@ TEST(PointFused, BinaryPcdRoundTrip) {
   for (const auto& f : blob.fields) has_source |= f.name == "source";
   EXPECT_TRUE(has_source);
   std::remove(path.c_str());
+}
+
+}  // namespace
+
+namespace {
+
+// Under MixedPolicy::kDrop the mixed points' xyz are NaN in both cloud types, which stay organized; the
+// validity type carries the mixed flag under every policy.
+TEST(CloudBuilders, MixedPointsAreDroppedOrFlagged) {
+  const int w = 20, h = 3;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  std::vector<float> x(n, 0.1f), y(n, 0.2f), z(n, 1.5f);
+  tricam::FusedFrame f;
+  f.rgba.assign(n, 0xff112233u);
+  f.visible.assign(n, 1);
+  f.occluded.assign(n, 0);
+  f.source.assign(n, 1);
+  f.mixed.assign(n, 0);
+  f.mixed[25] = 1;
+  const tricam::XyzView xyz = tricam::planarXyz(x.data(), y.data(), z.data(), w, h);
+  for (const auto policy : {tricam::MixedPolicy::kKeep, tricam::MixedPolicy::kDrop}) {
+    f.mixed_policy = policy;
+    pcl::PointCloud<pcl::PointXYZRGBA> rgba;
+    tricam::toPointCloud(xyz, f, rgba);
+    pcl::PointCloud<tricam::PointFused> fused;
+    tricam::toPointCloud(xyz, f, nullptr, nullptr, fused);
+    ASSERT_EQ(rgba.width, 20u);
+    ASSERT_EQ(fused.height, 3u);
+    const bool drop = policy == tricam::MixedPolicy::kDrop;
+    EXPECT_EQ(std::isnan(rgba.points[25].z), drop);
+    EXPECT_EQ(std::isnan(fused.points[25].x), drop);
+    EXPECT_FALSE(std::isnan(rgba.points[24].z));
+    EXPECT_EQ(fused.points[25].mixed, 1.0f);
+    EXPECT_EQ(fused.points[24].mixed, 0.0f);
+  }
 }
 
 }  // namespace

@@ -449,3 +449,40 @@ TEST_F(FusionTest, SamplingNeverReadsOutsideTheImage) {
 }
 }  // namespace
 #endif
+
+namespace {
+
+// A flying point: one wall point moved halfway towards the box (between the two surfaces, on neither).
+TEST_F(FusionTest, MixedPointsFollowThePolicy) {
+  Scene s = *scene_;
+  std::size_t flying = s.size();
+  for (std::size_t i = s.width * 70; i < s.size() && flying == s.size(); ++i)  // a wall point right of the box
+    if (s.valid[i] && !s.on_box[i] && i > 0 && s.valid[i - 1] && s.on_box[i - 1]) flying = i;
+  ASSERT_LT(flying, s.size());
+  const float scale = 0.5f * (1.0f + s.z[flying - 1] / s.z[flying]);  // halfway in depth, along the ray
+  s.x[flying] *= scale;
+  s.y[flying] *= scale;
+  s.z[flying] *= scale;
+  FusionOptions opt;
+  const FusedFrame uncoloured = fuseFrames(s.rig, opt, s.view(), s.imageViews());
+  EXPECT_EQ(uncoloured.mixed[flying], 1);
+  EXPECT_EQ(uncoloured.source[flying], 0);
+  EXPECT_EQ(uncoloured.rgba[flying] >> 24, 0u);
+  std::size_t marked = 0;
+  for (auto m : uncoloured.mixed) marked += m;
+  EXPECT_EQ(marked, 1u) << "the box's and the wall's own edge points are not mixed";
+  opt.mixed_policy = MixedPolicy::kKeep;
+  const FusedFrame kept = fuseFrames(s.rig, opt, s.view(), s.imageViews());
+  EXPECT_EQ(kept.mixed[flying], 1);
+  EXPECT_NE(kept.source[flying], 0);
+  opt.mixed.enabled = false;
+  const FusedFrame off = fuseFrames(s.rig, opt, s.view(), s.imageViews());
+  EXPECT_EQ(off.mixed[flying], 0);
+  opt.mixed_policy = MixedPolicy::kDrop;
+  opt.mixed.enabled = true;
+  const FusedFrame dropped = fuseFrames(s.rig, opt, s.view(), s.imageViews());
+  EXPECT_EQ(dropped.mixed_policy, MixedPolicy::kDrop);
+  EXPECT_EQ(dropped.source[flying], 0);
+}
+
+}  // namespace

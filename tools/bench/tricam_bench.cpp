@@ -372,6 +372,19 @@ void BM_StageDetect(benchmark::State& st, const Scene* s) {
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(2 * s->x.size()));
 }
 
+/// The mixed-pixel detector over the frame, with an amplitude image (as the SR4000 delivers it).
+void BM_StageMixed(benchmark::State& st, const Scene* s) {
+  const std::vector<std::uint16_t> amplitude(s->x.size(), static_cast<std::uint16_t>(1000 << 2));
+  std::vector<std::uint8_t> mixed(s->x.size());
+  tricam::MixedPixelDetector detector(s->width, s->height);
+  for (auto _ : st) {
+    detector.detect(s->z.data(), amplitude.data(), mixed.data());
+    benchmark::DoNotOptimize(mixed.data());
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(s->x.size()));
+}
+
 void BM_StageCloud(benchmark::State& st, const Scene* s) {
   tricam::Fuser fuser(s->rig);
   tricam::FusedFrame out;
@@ -562,6 +575,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("BM_StageDetect/" + s->label).c_str(), BM_StageDetect, s)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_StageCloud/" + s->label).c_str(), BM_StageCloud, s)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_StageMixed/" + s->label).c_str(), BM_StageMixed, s)
         ->Unit(benchmark::kMicrosecond);
   }
 #if defined(__x86_64__) && defined(__GNUC__)

@@ -72,6 +72,15 @@ void fill(const XyzView& xyz, pcl::PointCloud<PointT>& out, Extra extra) {
 }
 
 
+/// Under MixedPolicy::kDrop, the mixed points' xyz become NaN (the cloud stays organized).
+template <typename PointT>
+void dropMixed(const FusedFrame& fused, pcl::PointCloud<PointT>& out) {
+  if (fused.mixed_policy != MixedPolicy::kDrop || fused.mixed.size() != out.size()) return;
+  constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (fused.mixed[i]) out.points[i].x = out.points[i].y = out.points[i].z = nan;
+}
+
 }  // namespace
 
 void toPointCloud(const XyzView& xyz, const FusedFrame& fused, pcl::PointCloud<pcl::PointXYZRGBA>& out) {
@@ -85,9 +94,10 @@ void toPointCloud(const XyzView& xyz, const FusedFrame& fused, pcl::PointCloud<p
     out.height = static_cast<std::uint32_t>(xyz.height);
     out.is_dense = false;
     interleaveXyzRgba(xyz.x, xyz.y, xyz.z, rgba, n, reinterpret_cast<float*>(out.points.data()));
-    return;
+  } else {
+    fill(xyz, out, [rgba](std::size_t i, pcl::PointXYZRGBA& p) { p.rgba = rgba[i]; });
   }
-  fill(xyz, out, [rgba](std::size_t i, pcl::PointXYZRGBA& p) { p.rgba = rgba[i]; });
+  dropMixed(fused, out);
 }
 
 void toPointCloud(const XyzView& xyz, const FusedFrame& fused, const float* amplitude, const float* confidence,
@@ -97,6 +107,7 @@ void toPointCloud(const XyzView& xyz, const FusedFrame& fused, const float* ampl
   const std::uint8_t* const vis = fused.visible.data();
   const std::uint8_t* const occ = fused.occluded.data();
   const std::uint8_t* const src = fused.source.data();
+  const std::uint8_t* const mixed = fused.mixed.size() == xyz.size() ? fused.mixed.data() : nullptr;
   fill(xyz, out, [&](std::size_t i, PointFused& p) {
     p.rgba = rgba[i];
     p.visible = vis[i];
@@ -104,7 +115,9 @@ void toPointCloud(const XyzView& xyz, const FusedFrame& fused, const float* ampl
     p.source = src[i];
     p.amplitude = amplitude ? amplitude[i] : nan;
     p.confidence = confidence ? confidence[i] : nan;
+    p.mixed = mixed && mixed[i] ? 1.0f : 0.0f;
   });
+  dropMixed(fused, out);
 }
 
 void toPointCloud(const XyzView& xyz, pcl::PointCloud<pcl::PointXYZ>& out) {

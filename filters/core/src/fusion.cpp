@@ -30,11 +30,14 @@ Fuser::Fuser(const Rig& rig, const FusionOptions& options) : rig_(rig) {
   nx_.resize(n_);
   ny_.resize(n_);
   nz_.resize(n_);
+  depth_.resize(n_);
+  mixed_ = MixedPixelDetector(rig_.tof.width, rig_.tof.height, options.mixed);
   setOptions(options);
 }
 
 void Fuser::setOptions(const FusionOptions& options) {
   validate(options.occlusion);
+  mixed_.setParams(options.mixed);
   const int nc = static_cast<int>(rig_.cameras.size());
   std::vector<int> order;
   if (options.priority.empty()) {
@@ -70,6 +73,7 @@ void Fuser::allocate(FusedFrame& out) const {
   out.visible.assign(n_, 0);
   out.occluded.assign(n_, 0);
   out.source.assign(n_, 0);
+  out.mixed.assign(n_, 0);
 }
 
 void Fuser::checkInputs(const XyzView& xyz, const std::vector<ImageView>& images) const {
@@ -139,12 +143,20 @@ void statusPasses(const isa::StatusPassPlan& plan, std::uint8_t* vis, std::uint8
 
 }  // namespace
 
-void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out) {
+void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out, const TofCues& cues) {
   if (xyz.width != rig_.tof.width || xyz.height != rig_.tof.height || images.size() != cams_.size() ||
-      out.rgba.size() != n_)
+      out.rgba.size() != n_ || out.mixed.size() != n_)
     throw ConfigError("Fuser::fuse: frame or output sizes do not match the rig (call checkInputs and allocate)");
   const std::size_t nc = cams_.size();
   if (options_.policy == CompensationPolicy::kMostDirect) computeNormals(xyz);
+  // Mixed pixels, over the whole frame (the test reads the neighbouring rows).
+  out.mixed_policy = options_.mixed_policy;
+  if (options_.mixed.enabled) {
+    for (std::size_t i = 0; i < n_; ++i) depth_[i] = xyz.z[static_cast<std::ptrdiff_t>(i) * xyz.stride];
+    mixed_.detect(depth_.data(), cues.amplitude, out.mixed.data());
+  } else {
+    std::fill(out.mixed.begin(), out.mixed.end(), std::uint8_t{0});
+  }
   // Band by band (see bandRows): the cameras' projections and statuses of one band are reused for the next,
   // so they stay in cache; only the inputs and FusedFrame's outputs stream through memory.
   const int band = band_rows_;  // xyz.height is the calibration's (checked above)
@@ -249,6 +261,12 @@ void Fuser::colourRange(const XyzView& xyz, const std::vector<ImageView>& images
       }
       src_out[i] = static_cast<std::uint8_t>(chosen + 1);
     }
+  }
+
+  // Mixed points keep no colour unless the policy keeps them.
+  if (options_.mixed.enabled && options_.mixed_policy != MixedPolicy::kKeep) {
+    const std::uint8_t* const mixed = out.mixed.data() + i0;
+    for (std::size_t i = 0; i < n; ++i) src_out[i] = mixed[i] ? std::uint8_t{0} : src_out[i];
   }
 
   // Pass 3: sample the colour of each point from the camera chosen for it (0 for uncoloured points). With

@@ -93,6 +93,8 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
       int first_object = -1, first_primitive = -1, hits = 0, misses = 0;
       bool several_faces = false;
       bool mixed = false;
+      float hit_depth[64];  // the sub-rays' hit distances (supersample <= 8; more are not kept)
+      int nhit = 0;
       for (int s = 0; s < nn; ++s) {
         const std::size_t k = i * nn + s;
         Ray ray;
@@ -110,6 +112,7 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
         }
         dmin = std::min(dmin, hit.t);
         dmax = std::max(dmax, hit.t);
+        if (nhit < 64) hit_depth[nhit++] = hit.t;
         Eigen::Vector3f albedo;
         float nir = 0;
         objects[hit.object].material.sample(hit.uv, hit.primitive, albedo, nir);
@@ -141,12 +144,20 @@ void TofSensor::render(const SceneGeometry& geometry, const std::vector<SceneObj
           }
         }
       }
-      // Mixed: returns from different surfaces (objects, or faces of one object: a box edge, a mesh folding
-      // over itself) more than mixed_depth_m apart, so that the summed phase puts the point between them. Two
-      // surfaces at the same depth (an object standing on another) give the right depth, and so does a pixel
-      // whose other rays meet nothing (they return no light). One face seen at a grazing angle spreads in
-      // depth too, but it is one continuous surface, not a flying pixel.
-      if (several_faces && dmax - dmin > params_.mixed_depth_m) mixed = true;
+      // Mixed (a flying pixel): returns from different surfaces (objects, or faces of one object: a box edge, a
+      // mesh folding over itself) more than mixed_depth_m apart, whose summed phase puts the point more than
+      // mixed_depth_m from every one of them: on neither surface. A pixel whose returns are dominated by one
+      // surface measures that surface; two surfaces at the same depth (an object standing on another) give
+      // the right depth, and so does a pixel whose other rays meet nothing (they return no light). One face
+      // seen at a grazing angle spreads in depth too, but it is one continuous surface.
+      if (several_faces && dmax - dmin > params_.mixed_depth_m && (re != 0 || im != 0)) {
+        double d0 = std::atan2(im, re) / phase_per_m;  // the noiseless measurement
+        d0 = std::fmod(d0, range_);
+        if (d0 < 0) d0 += range_;
+        bool on_a_surface = false;
+        for (int k = 0; k < nhit; ++k) on_a_surface = on_a_surface || std::abs(d0 - hit_depth[k]) <= params_.mixed_depth_m;
+        mixed = !on_a_surface;
+      }
 
       if (truth) {
         Ray ray;

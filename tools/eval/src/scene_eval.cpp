@@ -35,12 +35,16 @@ SceneEvalResult evaluateScene(sim::VirtualRig& rig, const std::vector<RenderedFr
     const XyzView xyz = rf.frame.xyz();
     const std::vector<ImageView> images = rf.frame.imageViews();
     fuser.checkInputs(xyz, images);
-    fuser.fuse(xyz, images, fused);
+    TofCues cues;
+    cues.amplitude = rf.frame.tof.amplitude.data();
+    cues.confidence = rf.frame.tof.confidence.data();
+    fuser.fuse(xyz, images, fused, cues);
     const sim::TofTruth& gt = rf.truth.tof;
     for (std::size_t i = 0; i < fuser.size(); ++i) {
       if (!std::isfinite(rf.frame.tof.z[i])) continue;  // no measured depth: nothing to judge
       const bool mixed = gt.mixed[i] != 0;
       if (mixed) ++res.mixed;
+      res.mixed_detection.add(mixed, fused.mixed[i] != 0);
       if (mixed && !include_mixed) continue;
       for (int c = 0; c < nc; ++c) {
         const std::uint8_t t = rf.truth.status[c][i];

@@ -24,7 +24,8 @@ XyzView xyzView(const pcl::PointCloud<PointT>& cloud) {
 }
 
 /** \brief Fills an organized width × height PointXYZRGBA cloud (resized only when its size differs):
- * NaN xyz where depth is invalid, is_dense = false, alpha 255 = valid colour and 0 = none. */
+ * NaN xyz where depth is invalid (and for the mixed points when fused.mixed_policy is MixedPolicy::kDrop),
+ * is_dense = false, alpha 255 = valid colour and 0 = none. */
 void toPointCloud(const XyzView& xyz, const FusedFrame& fused, pcl::PointCloud<pcl::PointXYZRGBA>& out);
 
 /// Same, with the validity fields; amplitude/confidence may be null (NaN fields).

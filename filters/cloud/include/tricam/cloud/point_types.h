@@ -22,6 +22,7 @@ namespace tricam {
  * | source     | camera that coloured the point: 0 = none, c + 1 = camera c (the authoritative flag)    |
  * | amplitude  | ToF amplitude (raw units; NaN if not given)                                            |
  * | confidence | ToF confidence (raw units; NaN if not given)                                           |
+ * | mixed      | 1 = a mixed (flying) pixel: its depth lies between two surfaces (see detectMixedPixels), 0 else |
  *
  * A point is "compensated" when its source is not the first camera in priority order that it projects
  * into, i.e. that camera's occluded bit is set and another camera coloured it.
@@ -34,6 +35,7 @@ struct EIGEN_ALIGN16 PointFused {
   float source;
   float amplitude;
   float confidence;
+  float mixed;
   PCL_MAKE_ALIGNED_OPERATOR_NEW
 };
 
@@ -42,4 +44,4 @@ struct EIGEN_ALIGN16 PointFused {
 POINT_CLOUD_REGISTER_POINT_STRUCT(tricam::PointFused,
                                   (float, x, x)(float, y, y)(float, z, z)(std::uint32_t, rgba, rgba)(
                                       float, visible, visible)(float, occluded, occluded)(float, source, source)(
-                                      float, amplitude, amplitude)(float, confidence, confidence))
+                                      float, amplitude, amplitude)(float, confidence, confidence)(float, mixed, mixed))

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <tricam/core/mapping.h>
+#include <tricam/core/mixed_pixels.h>
 #include <tricam/core/occlusion.h>
 #include <tricam/core/rig.h>
 #include <tricam/core/visibility.h>
@@ -35,6 +36,15 @@ struct FusionOptions {
   /// and the detector is not the z-buffer; otherwise the whole frame is one band. The result does not depend
   /// on it.
   int band_rows = 0;
+  /// Mixed (flying) pixels: the detector's parameters, and what becomes of the points it marks.
+  MixedPixelParams mixed;
+  MixedPolicy mixed_policy = MixedPolicy::kUncolour;
+};
+
+/// The SR4000's own per-pixel cues, in its raw encoding (see TofImage); either may be null.
+struct TofCues {
+  const std::uint16_t* amplitude = nullptr;
+  const std::uint16_t* confidence = nullptr;
 };
 
 /** \brief Per-frame output, one entry per ToF pixel. Allocated once (Fuser::allocate) and reused; the
@@ -44,6 +54,9 @@ struct FusedFrame {
   AlignedVector<std::uint8_t> visible;   ///< bit c set: camera c sees the point
   AlignedVector<std::uint8_t> occluded;  ///< bit c set: camera c would see it but a nearer surface hides it
   AlignedVector<std::uint8_t> source;    ///< 0 = no colour, c + 1 = coloured by camera c
+  AlignedVector<std::uint8_t> mixed;     ///< 1 = a mixed (flying) pixel, as the detector found it
+  /// The policy fuse() applied to the mixed points (the cloud builders drop their xyz under kDrop).
+  MixedPolicy mixed_policy = MixedPolicy::kUncolour;
 };
 
 /** \brief The fusion pipeline for one rig: everything that depends only on the calibration is built in the
@@ -76,8 +89,9 @@ class Fuser {
 
   /** \brief Fuses one frame. `xyz` is the organized ToF cloud in the ToF frame (tof.width × tof.height),
    * `images[c]` the image of colour camera c. Call checkInputs once per configuration (the grabber does
-   * it when it starts); fuse() re-checks only cheap invariants. */
-  void fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out);
+   * it when it starts); fuse() re-checks only cheap invariants. `cues` are the SR4000's amplitude and
+   * confidence images, which the mixed-pixel detector uses when given. */
+  void fuse(const XyzView& xyz, const std::vector<ImageView>& images, FusedFrame& out, const TofCues& cues = {});
 
   /// Distance image → xyz through the per-pixel ray table (planar buffers of size()).
   void distanceToXyz(const float* distance, float* x, float* y, float* z) const { rays_.toXyz(distance, x, y, z); }
@@ -99,6 +113,8 @@ class Fuser {
   int band_rows_ = 1;
   RayTable rays_;
   AlignedVector<float> nx_, ny_, nz_;
+  AlignedVector<float> depth_;  ///< the frame's z, contiguous, for the mixed-pixel detector
+  MixedPixelDetector mixed_;
 };
 
 }  // namespace tricam

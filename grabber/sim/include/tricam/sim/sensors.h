@@ -30,7 +30,7 @@ struct TofFrame : TofImage {
  * NaN if none), that surface's object index (−1 = none) and albedo (0xFFRRGGBB, encoded as the CCD would
  * show it under ambient + full diffuse light = 1), and whether the pixel's sub-rays straddle a depth edge
  * (a "mixed" or flying pixel: returns from different surfaces — objects, or faces of one object — more than
- * TofParams::mixed_depth_m apart in depth). */
+ * TofParams::mixed_depth_m apart, whose summed phase puts the point more than that from each of them). */
 struct TofTruth {
   std::vector<float> x, y, z;
   std::vector<int> object;

@@ -76,7 +76,8 @@ MiddleburyResult evaluateMiddlebury(const MiddleburyScene& scene, const Occlusio
 /** \brief Scores of a detector on frames of the virtual rig, after two-camera compensation.
  * Per camera c, over the ToF pixels with a valid measured point whose true point projects into camera c's
  * image (ground truth kVisible or kOccluded): truth = occluded, predicted = the detector's occluded flag.
- * Mixed (flying) pixels are excluded unless `include_mixed`. After compensation: `coloured` points with a
+ * Mixed (flying) pixels are excluded unless `include_mixed`, and then count as points like the others. After
+ * compensation: `coloured` points with a
  * colour among `valid` points with depth; a coloured point is a ghost when the ray of its source camera
  * through the pixel its measured point projects to meets a different object than the pixel's own. */
 struct SceneEvalResult {
@@ -84,6 +85,8 @@ struct SceneEvalResult {
   std::vector<Scores> occlusion;    ///< per camera
   std::vector<Scores> not_visible;  ///< per camera: occluded or outside vs the same ground truth
   std::size_t valid = 0, coloured = 0, ghosts = 0, mixed = 0;
+  /// The mixed-pixel detector against the ground truth's mixed pixels, over all points with depth.
+  Scores mixed_detection;
   double f1Min() const;
   double ghostFraction() const { return coloured ? double(ghosts) / double(coloured) : 0.0; }
   double coverageFraction() const { return valid ? double(coloured) / double(valid) : 0.0; }

@@ -13,6 +13,7 @@
 
 #include <tricam/cloud/cloud.h>
 #include <tricam/filters/camera_occlusion.h>
+#include <tricam/filters/mixed_pixel_filter.h>
 #include <tricam/core/fusion.h>
 #include <tricam/cloud/point_types.h>
 
@@ -449,6 +450,75 @@ TEST_F(CloudConversion, PointXYZ) {
   EXPECT_EQ(v.z[(s.index(60, 80)) * v.stride], s.z[s.index(60, 80)]);
   pcl::PointCloud<PointFused> fc(2, 1);
   EXPECT_EQ(xyzView(fc).stride, static_cast<std::ptrdiff_t>(sizeof(PointFused) / sizeof(float)));
+}
+
+}  // namespace
+
+namespace {
+
+/// A 30 × 20 organized cloud: a near board (z 1 m) left of column 15, a wall (2 m) right of it, and a flying
+/// column between them at column 15 (z 1.5 m) on rows 4..15; (0, 0) has no depth.
+template <typename PointT>
+pcl::PointCloud<PointT> stepWithFlyingColumn() {
+  pcl::PointCloud<PointT> c(30, 20);
+  for (int r = 0; r < 20; ++r)
+    for (int col = 0; col < 30; ++col) {
+      const float z = col < 15 ? 1.0f : (col == 15 && r >= 4 && r < 16 ? 1.5f : 2.0f);
+      PointT& p = c.at(col, r);
+      p.x = (col - 15) * 0.01f * z;
+      p.y = (r - 10) * 0.01f * z;
+      p.z = z;
+    }
+  c.at(0, 0).x = c.at(0, 0).y = c.at(0, 0).z = std::numeric_limits<float>::quiet_NaN();
+  c.is_dense = false;
+  return c;
+}
+
+TEST(MixedPixelFilter, RemovesTheFlyingPointsOnlyAndKeepsTheCloudOrganizedOnRequest) {
+  const auto cloud = stepWithFlyingColumn<pcl::PointXYZ>().makeShared();
+  tricam::MixedPixelFilter<pcl::PointXYZ> f(true);
+  f.setInputCloud(cloud);
+  pcl::Indices kept;
+  f.filter(kept);
+  EXPECT_EQ(kept.size(), 600u - 12u - 1u);  // 12 flying points and the point without depth removed
+  for (const auto i : kept) EXPECT_FALSE(i % 30 == 15 && i / 30 >= 4 && i / 30 < 16) << i;
+  EXPECT_EQ(f.getRemovedIndices()->size(), 13u);
+  f.setNegative(true);
+  f.filter(kept);
+  EXPECT_EQ(kept.size(), 12u);
+  f.setNegative(false);
+  f.setKeepOrganized(true);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  f.filter(out);
+  EXPECT_EQ(out.width, 30u);
+  EXPECT_EQ(out.height, 20u);
+  EXPECT_TRUE(std::isnan(out.at(15, 5).z));
+  EXPECT_FALSE(std::isnan(out.at(14, 5).z));
+  EXPECT_FALSE(std::isnan(out.at(16, 5).z));
+  EXPECT_FALSE(out.is_dense);
+}
+
+TEST(MixedPixelFilter, UsesTheAmplitudeOfTheValidityTypeAndRejectsUnorganizedClouds) {
+  auto cloud = stepWithFlyingColumn<tricam::PointFused>();
+  for (auto& p : cloud.points) p.amplitude = 4000.0f;  // bright: the tolerance stays near the depth's
+  tricam::MixedPixelFilter<tricam::PointFused> f;
+  f.setInputCloud(cloud.makeShared());
+  pcl::Indices kept;
+  f.filter(kept);
+  EXPECT_EQ(kept.size(), 587u);
+  for (auto& p : cloud.points) p.amplitude = 2.0f;  // almost no signal: its noise hides any flying point
+  f.setInputCloud(cloud.makeShared());
+  f.filter(kept);
+  EXPECT_EQ(kept.size(), 599u);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr flat(new pcl::PointCloud<pcl::PointXYZ>);
+  flat->push_back(pcl::PointXYZ(0, 0, 1));
+  tricam::MixedPixelFilter<pcl::PointXYZ> g;
+  g.setInputCloud(flat);
+  g.filter(kept);
+  EXPECT_TRUE(kept.empty());
+  tricam::MixedPixelParams bad;
+  bad.depth_abs = -1.0f;
+  EXPECT_THROW(g.setParameters(bad), std::invalid_argument);
 }
 
 }  // namespace

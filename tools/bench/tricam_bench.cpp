@@ -372,6 +372,37 @@ void BM_StageDetect(benchmark::State& st, const Scene* s) {
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(2 * s->x.size()));
 }
 
+/// One detector on both cameras' precomputed projections (the same frame for every method): the status reset
+/// plus the detection itself, as CameraVisibility::compute runs it after the projection.
+void BM_Detect(benchmark::State& st, const Scene* s, tricam::OcclusionMethod method) {
+  tricam::OcclusionParams p;
+  p.method = method;
+  std::vector<tricam::CameraVisibility> cams;
+  for (const auto& cc : s->rig.cameras) cams.emplace_back(cc.model, cc.pose, s->rig.tof.fx);
+  for (auto& c : cams) {
+    c.reserve(s->x.size(), p);
+    c.compute(s->xyz, p, false);
+  }
+  tricam::AlignedVector<std::uint8_t> projected[2], status[2];
+  for (int c = 0; c < 2; ++c) projected[c] = status[c] = cams[c].status();
+  long allocs = 0;
+  long occl[2] = {0, 0};
+  for (auto _ : st) {
+    AllocScope count(allocs);
+    for (int c = 0; c < 2; ++c) {
+      std::copy(projected[c].begin(), projected[c].end(), status[c].begin());
+      cams[c].detect(s->xyz, p, status[c].data());
+    }
+    benchmark::ClobberMemory();
+  }
+  for (int c = 0; c < 2; ++c)
+    for (std::uint8_t v : status[c]) occl[c] += v == tricam::kOccluded;
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(2 * s->x.size()));
+  st.counters["allocs_per_frame"] = benchmark::Counter(static_cast<double>(allocs), benchmark::Counter::kAvgIterations);
+  st.counters["occl_L"] = static_cast<double>(occl[0]);
+  st.counters["occl_R"] = static_cast<double>(occl[1]);
+}
+
 void BM_StageCloud(benchmark::State& st, const Scene* s) {
   tricam::Fuser fuser(s->rig);
   tricam::FusedFrame out;
@@ -563,6 +594,12 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_StageCloud/" + s->label).c_str(), BM_StageCloud, s)
         ->Unit(benchmark::kMicrosecond);
+    for (const auto m : {tricam::OcclusionMethod::kPaper, tricam::OcclusionMethod::kImproved,
+                         tricam::OcclusionMethod::kZBuffer, tricam::OcclusionMethod::kMesh,
+                         tricam::OcclusionMethod::kVisibility})
+      benchmark::RegisterBenchmark(("BM_Detect/" + std::string(tricam::toString(m)) + "/" + s->label).c_str(),
+                                   BM_Detect, s, m)
+          ->Unit(benchmark::kMicrosecond);
   }
 #if defined(__x86_64__) && defined(__GNUC__)
   benchmark::RegisterBenchmark("BM_CoreClock", BM_CoreClock)->Unit(benchmark::kMicrosecond);

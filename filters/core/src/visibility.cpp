@@ -36,14 +36,18 @@ void CameraVisibility::compute(const XyzView& xyz, const OcclusionParams& p, boo
   const std::size_t n = xyz.size();
   reserve(n, p);
   projector_.project(xyz, u_.data(), v_.data(), zc_.data(), status_.data());
-  if (!detect) return;
+  if (detect) this->detect(xyz, p, status_.data());
+}
+
+void CameraVisibility::detect(const XyzView& xyz, const OcclusionParams& p, std::uint8_t* status) {
+  const std::size_t n = xyz.size();
   const CameraModel& m = projector_.model();
   switch (p.method) {
     case OcclusionMethod::kNone: break;
     case OcclusionMethod::kPaper:
     case OcclusionMethod::kImproved:
     case OcclusionMethod::kVisibility:
-      detectOcclusionScan(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, plan_, p,
+      detectOcclusionScan(u_.data(), v_.data(), zc_.data(), status, xyz.width, xyz.height, plan_, p,
                           plan_.along_rows ? key_footprint_u_ : key_footprint_v_);
       break;
     case OcclusionMethod::kZBuffer: {
@@ -54,12 +58,12 @@ void CameraVisibility::compute(const XyzView& xyz, const OcclusionParams& p, boo
         fpx_[i] = f;
         fpy_[i] = f * aspect;
       }
-      detectOcclusionZBuffer(u_.data(), v_.data(), zc_.data(), fpx_.data(), fpy_.data(), status_.data(), n, m.width,
+      detectOcclusionZBuffer(u_.data(), v_.data(), zc_.data(), fpx_.data(), fpy_.data(), status, n, m.width,
                              m.height, p, zbuf_.data(), parallax_scale_);
       break;
     }
     case OcclusionMethod::kMesh:
-      detectOcclusionMesh(u_.data(), v_.data(), zc_.data(), status_.data(), xyz.width, xyz.height, m.width, m.height,
+      detectOcclusionMesh(u_.data(), v_.data(), zc_.data(), status, xyz.width, xyz.height, m.width, m.height,
                           p, zbuf_.data(), parallax_scale_);
       break;
   }

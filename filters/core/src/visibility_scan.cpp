@@ -27,6 +27,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tricam {
 
 namespace {
@@ -136,10 +140,48 @@ inline float floorFast(float x) {
   return t > x ? t - 1.0f : t;
 }
 
-}  // namespace
+/// Whether points m … m + 7 all pass the in-order test against their predecessor (fast path 1 below):
+/// |Δkey − f| ≤ disc, Δkey ≥ 0 and key > previous key + ½. SSE2 for contiguous rows, else scalar without
+/// branches; NaN keys fail.
+template <int kStride>
+inline bool inOrderBlock(const float* kp, int m, std::ptrdiff_t stride, float sign, float f, float disc) {
+#if defined(__SSE2__)
+  if (kStride == 1 || kStride == -1) {
+    auto load = [&](int a) {  // keys a … a + 3 in line order
+      if (kStride == 1) return _mm_loadu_ps(kp + a);
+      const __m128 r = _mm_loadu_ps(kp - a - 3);
+      return _mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 1, 2, 3));
+    };
+    const __m128 sg = _mm_set1_ps(sign), vf = _mm_set1_ps(f), vd = _mm_set1_ps(disc), half = _mm_set1_ps(0.5f);
+    const __m128 zero = _mm_setzero_ps(), abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    int bad = 0;
+    for (int b = 0; b < 8; b += 4) {
+      const __m128 k = _mm_mul_ps(sg, load(m + b)), k0 = _mm_mul_ps(sg, load(m + b - 1));
+      const __m128 d = _mm_sub_ps(k, k0);
+      const __m128 ok = _mm_and_ps(_mm_and_ps(_mm_cmple_ps(_mm_and_ps(_mm_sub_ps(d, vf), abs_mask), vd),
+                                              _mm_cmpge_ps(d, zero)),
+                                   _mm_cmpgt_ps(k, _mm_add_ps(k0, half)));
+      bad |= _mm_movemask_ps(ok) ^ 0xf;
+    }
+    return bad == 0;
+  }
+#endif
+  float k[9];
+  for (int t = 0; t < 9; ++t) k[t] = sign * kp[(m + t - 1) * stride];
+  int ok = 1;
+  for (int t = 0; t < 8; ++t) {
+    const float d = k[t + 1] - k[t];
+    ok &= static_cast<int>(std::fabs(d - f) <= disc) & static_cast<int>(d >= 0.0f) &
+          static_cast<int>(k[t + 1] > k[t] + 0.5f);
+  }
+  return ok != 0;
+}
 
-void detectVisibilityLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_t start,
-                          std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+/// The scan; kStride = 1 or −1 fixes the stride at compile time (rows), 0 takes it from `line_stride`.
+template <int kStride>
+void visibilityLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_t start,
+                    std::ptrdiff_t line_stride, int n, const OcclusionParams& p, float footprint) {
+  const std::ptrdiff_t stride = kStride != 0 ? kStride : line_stride;
   LineScan s;
   s.f = footprint > 0.0f ? footprint : 1.0f;
   s.tol = p.visibility_tolerance_px;
@@ -181,7 +223,96 @@ void detectVisibilityLine(const float* key, float sign, std::uint8_t* status, st
   int q = -1;                      // previous valid point
   float kq = 0.0f, step_q = 0.0f;  // its key; the parallax step that led to it
   bool joined_q = false;           // whether that step joined it to its predecessor
+  const float* kp = key + start;  // element i of the line at kp[i * stride]
   for (int i = next(0); i < n;) {
+    if (q >= 0 && q == i - 1) {
+      // Fast path 1, the in-order run: consecutive points whose parallax step stays within the discontinuity
+      // and whose key moves beyond all coverage by more than half a pixel. Exactly what the general step
+      // below does for such a point (extend the stretch), in a loop with one well-predicted exit.
+      float top = s.top, kk = kq, st = step_q;
+      int m = i;
+      const float f = s.f, disc = s.disc;
+      auto inOrder = [f, disc](float k, float d, float above) {
+        return std::fabs(d - f) <= disc && d >= 0.0f && k > above + 0.5f;
+      };
+      {
+        const float k = sign * kp[i * stride];
+        const float d = k - kk;
+        if (inOrder(k, d, top)) {
+          st = d - s.f;
+          top = kk = k;
+          m = i + 1;
+        }
+      }
+      if (m > i) {  // from here on top == kk: the test needs consecutive keys only
+        // Blocks of eight with one branch each (the compiler vectorizes the test), then point by point.
+        while (m + 8 <= n) {
+          if (!inOrderBlock<kStride>(kp, m, stride, sign, f, disc)) break;
+          m += 8;
+        }
+        if (m - 1 > i) {
+          kk = top = sign * kp[(m - 1) * stride];
+          st = kk - sign * kp[(m - 2) * stride] - s.f;
+        }
+        for (; m < n; ++m) {
+          const float k = sign * kp[m * stride];
+          const float d = k - kk;
+          if (!inOrder(k, d, top)) break;
+          st = d - s.f;
+          top = k;
+          kk = k;
+        }
+      }
+      if (m > i) {
+        if (!stretch) {
+          stretch = true;
+          sa = q;
+        }
+        s.top = top;
+        q = m - 1;
+        kq = kk;
+        step_q = st;
+        joined_q = true;
+        i = next(m);
+        continue;
+      }
+      // Fast path 2, the hidden run: no stretch pending, no recent piece (nothing to test with positions),
+      // and consecutive points joined to their predecessor whose segment and pixel centre lie inside one
+      // interval of the union of old coverage. Each is hidden, and its segment would add nothing to the
+      // union, so it is not stored: exactly the general step's result for such a point.
+      if (!stretch) s.age(static_cast<float>(i));  // as the general step does before its test
+      if (!stretch && s.count == 0 && s.old.n > 0) {
+        const float c0 = sign * floorFast(kp[i * stride] + 0.5f);
+        int g = s.old.n - 1;
+        while (g >= 0 && s.old.s[g].lo > c0) --g;
+        if (g >= 0) {
+          const float lo = s.old.s[g].lo, hi = s.old.s[g].hi;
+          float kk = kq, st = step_q;
+          int m = i;
+          for (; m < n; ++m) {
+            const float raw = kp[m * stride];
+            const float k = sign * raw;
+            const float d = k - kk;
+            const float c = sign * floorFast(raw + 0.5f);
+            if (!(std::fabs(d - s.f) <= s.disc && std::min(k, kk) >= lo && std::max(k, kk) <= hi && c >= lo &&
+                  c <= hi))
+              break;
+            std::uint8_t& sv = status[start + m * stride];
+            if (sv == kVisible) sv = kOccluded;
+            st = d - s.f;
+            kk = k;
+          }
+          if (m > i) {
+            q = m - 1;
+            kq = kk;
+            step_q = st;
+            joined_q = true;
+            i = next(m);
+            continue;
+          }
+        }
+      }
+    }
     const int j = next(i + 1);
     const float raw = key[start + i * stride];
     const float k = sign * raw;
@@ -242,6 +373,15 @@ void detectVisibilityLine(const float* key, float sign, std::uint8_t* status, st
     joined_q = joined;
     i = j;
   }
+}
+
+}  // namespace
+
+void detectVisibilityLine(const float* key, float sign, std::uint8_t* status, std::ptrdiff_t start,
+                          std::ptrdiff_t stride, int n, const OcclusionParams& p, float footprint) {
+  if (stride == 1) return visibilityLine<1>(key, sign, status, start, stride, n, p, footprint);
+  if (stride == -1) return visibilityLine<-1>(key, sign, status, start, stride, n, p, footprint);
+  visibilityLine<0>(key, sign, status, start, stride, n, p, footprint);
 }
 
 }  // namespace tricam

@@ -26,6 +26,11 @@ class CameraVisibility {
    * depth() and status() hold one entry per point. No allocation when reserve() was called for this size. */
   void compute(const XyzView& xyz, const OcclusionParams& p, bool detect = true);
 
+  /** \brief Runs the detector `p.method` on the projections of the last compute() of `xyz` (the same cloud),
+   * turning kVisible entries of `status` (one per point, e.g. a copy of status() after compute(xyz, p, false))
+   * into kOccluded. reserve() must have been called with `p`. */
+  void detect(const XyzView& xyz, const OcclusionParams& p, std::uint8_t* status);
+
   const Projector& projector() const { return projector_; }
   const ScanPlan& plan() const { return plan_; }
   const double* centre() const { return centre_; }

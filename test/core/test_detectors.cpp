@@ -177,6 +177,29 @@ TEST(VisibilityScan, SteepSurfaceStaysOneSurface) {
   EXPECT_LT(hidden_without.size(), behind.size());
 }
 
+TEST(VisibilityScan, LongRunsGiveTheSameResultInBothScanDirections) {
+  // 30 in-order points (parallax 0), a surface 20 px behind whose keys 10 … 29 lie under them, then 20 more
+  // in-order points: long enough for the block-wise in-order test and the hidden-run loop. The same line is
+  // scanned forward (stride 1) and stored reversed with negated keys (stride −1, sign −1).
+  std::vector<float> k;
+  for (int i = 0; i < 30; ++i) k.push_back(static_cast<float>(i));
+  for (int i = 0; i < 20; ++i) k.push_back(10.0f + i);
+  for (int i = 0; i < 20; ++i) k.push_back(30.0f + i);
+  std::vector<int> expected;
+  for (int i = 30; i < 50; ++i) expected.push_back(i);
+  const OcclusionParams p;
+  EXPECT_EQ(visibilityLine(k, p), expected);
+  const int n = static_cast<int>(k.size());
+  std::vector<float> r(k.rbegin(), k.rend());
+  for (float& x : r) x = -x;
+  std::vector<std::uint8_t> st(r.size(), kVisible);
+  detectVisibilityLine(r.data(), -1.0f, st.data(), n - 1, -1, n, p, 1.0f);
+  std::vector<int> got;
+  for (int i = 0; i < n; ++i)
+    if (st[n - 1 - i] == kOccluded) got.push_back(i);
+  EXPECT_EQ(got, expected);
+}
+
 TEST(VisibilityScan, GuardSkipsAnIsolatedNearOutlier) {
   std::vector<float> k;
   for (int i = 0; i < 20; ++i) k.push_back(static_cast<float>(i));

@@ -14,6 +14,7 @@
 //   occl_L, occl_R    points that project into the left (right) image but were judged hidden there
 //   items_per_second  ToF points per second (BM_Stage*: point-camera pairs)
 //
+// BM_Detect/<method> times one detector on both cameras' precomputed projections of the same frame.
 // BM_StageProject, BM_StageDetect and BM_StageCloud time parts of BM_Fuse on their own (projection into both
 // cameras, the default detector on both, toPointCloud); what BM_Fuse takes beyond their sum is the colour
 // passes. Run only the comparison with --benchmark_filter='BM_Fuse|BM_Baseline'.
@@ -309,11 +310,11 @@ long countColoured(const pcl::PointCloud<pcl::PointXYZRGBA>& cloud) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// BM_Fuse: tricam::Fuser::fuse (projection, kImproved occlusion for both cameras, kPrimary compensation)
+// BM_Fuse: tricam::Fuser::fuse (projection, the default occlusion detector for both cameras, kPrimary compensation)
 // and tricam::toPointCloud into a pre-sized organized cloud.
 // ---------------------------------------------------------------------------------------------------------
 void BM_Fuse(benchmark::State& st, const Scene* s) {
-  tricam::Fuser fuser(s->rig);  // default options: OcclusionMethod::kImproved, compensation on
+  tricam::Fuser fuser(s->rig);  // default options: the default detector (kVisibility), compensation on
   fuser.checkInputs(s->xyz, s->views);
   tricam::FusedFrame out;
   fuser.allocate(out);

@@ -31,6 +31,7 @@ const char* kUsage =
     "    (default: rgb if the first file has an rgb/rgba field, else depth)\n"
     "    rgb        the point colour; no colour (source 0, or alpha 0 without a source field) grey\n"
     "    validity   one colour per category; first match wins:\n"
+    "                 mixed (flying) pixel  marked by the mixed-pixel detector (field mixed = 1)\n"
     "                 compensated      coloured by a camera other than its first camera (the lowest-index\n"
     "                                  camera it projects into), whose occluded bit is set\n"
     "                 occluded in left occluded bit 0 set (and not compensated)\n"
@@ -38,7 +39,8 @@ const char* kUsage =
     "                 no colour        source 0, occluded nowhere\n"
     "                 seen by every camera  visible bit of every camera set\n"
     "                 outside some image    coloured, occluded nowhere, outside some camera's image\n"
-    "               (needs fields visible, occluded, source; camera count from --rig, else >= 2)\n"
+    "               (needs fields visible, occluded, source, and mixed where present; camera count from\n"
+    "               --rig, else >= 2)\n"
     "    source     the camera that coloured the point\n"
     "    depth, amplitude, field:NAME   colormap of z, amplitude or any numeric field, common range\n"
     "               (--range MIN,MAX overrides), NaN grey, colour bar in the legend\n"
@@ -51,6 +53,8 @@ const char* kUsage =
     "    grid       organized clouds only: one pixel per point (x --scale K), no X display needed;\n"
     "               no legend unless --legend on\n"
     "  Clouds with more than 2 points per panel pixel are thinned to the nearest point per pixel first.\n"
+    "  Without --point-size, points are drawn as squares the size of a ToF pixel's footprint in the view\n"
+    "  (about 4 px for a 176x144 frame in a 1024x768 camera), so surfaces look closed.\n"
     "  3-D views need X: without a usable DISPLAY the tool starts its own Xvfb and stops it at exit.\n";
 
 using Clock = std::chrono::steady_clock;
@@ -89,8 +93,9 @@ int main(int argc, char** argv) {
     const ModeSpec mode_opt = args.has("mode") ? parseMode(args.get("mode")) : ModeSpec{};
     const ViewSpec view = parseView(args.get("view", "tof"));
     const Rgb background = args.has("background") ? parseColour(args.get("background"), "background") : Rgb{0, 0, 0};
-    const double point_size = args.getDouble("point-size", 2.0);
-    if (point_size < 1 || point_size > 64) throw cli::UsageError("--point-size: expected 1..64");
+    double point_size = args.getDouble("point-size", 0.0);  // 0: from the cloud's footprint in the view
+    if (args.has("point-size") && (point_size < 1 || point_size > 64))
+      throw cli::UsageError("--point-size: expected 1..64");
     std::vector<std::string> titles;
     if (args.has("titles")) {
       titles = splitList(args.get("titles"));
@@ -171,6 +176,10 @@ int main(int argc, char** argv) {
         const Pose pose = camera >= 0 ? rig.cameras[camera].pose : Pose{};
         if (!width) defaultPanelSize(model, width, height);
         cam = pinholeSetup(model, pose, width, height);
+      }
+      if (point_size == 0.0) {
+        point_size = footprintPointSize(sets, cam, height, have_rig ? rig.tof.fx : defaultTofModel().fx);
+        if (verbose) std::cerr << "point size " << point_size << " px (the ToF pixels' footprint in the view)\n";
       }
       const double max_points = kThinningPointsPerPixel * width * height;
       for (auto& s : sets)

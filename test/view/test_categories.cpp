@@ -152,3 +152,16 @@ TEST(Options, SizeColourList) {
 
 }  // namespace
 }  // namespace tricam::view
+
+namespace {
+
+TEST(Categories, MixedPixelsComeFirst) {
+  using namespace tricam::view;
+  EXPECT_EQ(classify(3.0f, 0.0f, 1.0f, 2, 1.0f), Category::kMixed);
+  EXPECT_EQ(classify(2.0f, 1.0f, 2.0f, 2, 1.0f), Category::kMixed);  // before compensated
+  EXPECT_EQ(classify(3.0f, 0.0f, 1.0f, 2, 0.0f), Category::kSeenByAll);
+  EXPECT_EQ(classify(3.0f, 0.0f, 1.0f, 2), Category::kSeenByAll);  // clouds without the field
+  EXPECT_EQ(categoryLabel(Category::kMixed), "mixed (flying) pixel");
+}
+
+}  // namespace

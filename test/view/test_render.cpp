@@ -86,11 +86,11 @@ TEST_F(ViewTool, ValidityTofViewAtNativeSizeIsExact) {
   EXPECT_EQ(cv::norm(grid, img, cv::NORM_INF), 0.0);
 }
 
-// Default size (4×: 704 × 576) with the legend: point (u, v) is the 2 × 2 block at (4u + 1, 4v + 1); the gaps
-// between points are background; the legend strip shows every category's swatch.
+// Default size (4×: 704 × 576) with the legend and 2-px points: point (u, v) is the 2 × 2 block at (4u + 1,
+// 4v + 1); the gaps between points are background; the legend strip shows every category's swatch.
 TEST_F(ViewTool, ValidityLegendAndUpscaledProjection) {
   pcl::io::savePCDFileBinary(path("bands.pcd"), bandCloud());
-  const RunResult r = run(path("bands.pcd") + " --out " + path("out.png") + " --mode validity");
+  const RunResult r = run(path("bands.pcd") + " --out " + path("out.png") + " --mode validity --point-size 2");
   ASSERT_EQ(r.status, 0) << r.output;
   const cv::Mat img = read(path("out.png"));
   ASSERT_EQ(img.cols, 704);
@@ -108,6 +108,21 @@ TEST_F(ViewTool, ValidityLegendAndUpscaledProjection) {
   }
   EXPECT_EQ(pixelAt(img, 10, 10), kBlack);    // invalid border
   EXPECT_EQ(pixelAt(img, 700, 300), kBlack);  // right of the last band
+}
+
+// Without --point-size the points are as large as a ToF pixel's footprint in the view (4 px at 4x), so the
+// surface is closed: the pixels between neighbouring points take the band's colour, not the background.
+TEST_F(ViewTool, DefaultPointSizeClosesTheSurface) {
+  pcl::io::savePCDFileBinary(path("bands.pcd"), bandCloud());
+  const RunResult r = run(path("bands.pcd") + " --out " + path("closed.png") + " --mode validity --legend off");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat img = read(path("closed.png"));
+  ASSERT_EQ(img.cols, 704);
+  for (int band = 0; band < 6; ++band) {
+    const int u = 8 + 24 * band + 12, v = 72;
+    for (int d = 0; d < 4; ++d)
+      EXPECT_EQ(pixelAt(img, 4 * u + d, 4 * v + d), bandColour(u, v)) << "band " << band << ", offset " << d;
+  }
 }
 
 // Fig. 9 layout: three clouds side by side under titles; each panel shows its own cloud.

@@ -37,7 +37,8 @@ Category classify(unsigned visible, unsigned occluded, unsigned source, int num_
   return (visible & all) == all ? Category::kSeenByAll : Category::kSeenBySome;
 }
 
-Category classify(float visible, float occluded, float source, int num_cameras) {
+Category classify(float visible, float occluded, float source, int num_cameras, float mixed) {
+  if (mixed > 0.0f) return Category::kMixed;
   return classify(toMask(visible), toMask(occluded), toMask(source), num_cameras);
 }
 
@@ -49,6 +50,7 @@ Rgb categoryColour(Category c) {
     case Category::kOccludedOther: return {245, 130, 48}; // orange
     case Category::kCompensated: return {240, 50, 230};   // magenta
     case Category::kNoColour: return kNoColour;
+    case Category::kMixed: return {255, 225, 25};          // yellow
   }
   return kNoColour;
 }
@@ -62,6 +64,7 @@ std::string categoryLabel(Category c, const std::vector<std::string>& names) {
       return names.size() > 2 ? "occluded in another camera" : "occluded in " + cameraName(names, 1);
     case Category::kCompensated: return "compensated";
     case Category::kNoColour: return "no colour";
+    case Category::kMixed: return "mixed (flying) pixel";
   }
   return "?";
 }

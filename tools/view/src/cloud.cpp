@@ -170,7 +170,7 @@ void fieldsForMode(const ModeSpec& mode, std::vector<std::string>& required, std
   optional.clear();
   switch (mode.mode) {
     case Mode::kRgb: optional = {"source"}; break;
-    case Mode::kValidity: required = {"visible", "occluded", "source"}; break;
+    case Mode::kValidity: required = {"visible", "occluded", "source"}; optional = {"mixed"}; break;
     case Mode::kSource: required = {"source"}; optional = {"visible", "occluded"}; break;
     case Mode::kOverlay: required = {"occluded"}; optional = {"visible", "source"}; break;
     case Mode::kDepth:
@@ -284,8 +284,10 @@ std::vector<Rgb> colourise(const Cloud& c, const ModeSpec& mode, const ColourCon
     case Mode::kRgb: return rgbColours(c);
     case Mode::kValidity: {
       const auto &vis = c.scalar("visible"), &occ = c.scalar("occluded"), &src = c.scalar("source");
+      const std::vector<float>* mixed = optionalScalar(c, "mixed");  // clouds written before the field: none
       std::vector<Rgb> out(n);
-      for (std::size_t i = 0; i < n; ++i) out[i] = categoryColour(classify(vis[i], occ[i], src[i], ctx.num_cameras));
+      for (std::size_t i = 0; i < n; ++i)
+        out[i] = categoryColour(classify(vis[i], occ[i], src[i], ctx.num_cameras, mixed ? (*mixed)[i] : 0.0f));
       return out;
     }
     case Mode::kSource: {

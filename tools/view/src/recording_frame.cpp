@@ -62,12 +62,15 @@ Cloud loadRecordingFrame(const std::string& arg, const FusionOptions& options, R
   } catch (const std::exception& e) {
     throw InputError(arg + ": " + e.what());
   }
-  fuser.fuse(xyz, images, fused);
+  TofCues cues;
+  cues.amplitude = set->tof->amplitude.data();
+  cues.confidence = set->tof->confidence.data();
+  fuser.fuse(xyz, images, fused, cues);
   Cloud c;
   c.path = arg;
   c.width = static_cast<std::uint32_t>(xyz.width);
   c.height = static_cast<std::uint32_t>(xyz.height);
-  c.field_names = {"x", "y", "z", "rgba", "visible", "occluded", "source", "amplitude", "confidence"};
+  c.field_names = {"x", "y", "z", "rgba", "visible", "occluded", "source", "amplitude", "confidence", "mixed"};
   c.x.assign(set->tof->x.begin(), set->tof->x.end());
   c.y.assign(set->tof->y.begin(), set->tof->y.end());
   c.z.assign(set->tof->z.begin(), set->tof->z.end());
@@ -79,6 +82,8 @@ Cloud loadRecordingFrame(const std::string& arg, const FusionOptions& options, R
   auto& src = c.scalars["source"];
   auto& amp = c.scalars["amplitude"];
   auto& conf = c.scalars["confidence"];
+  auto& mixed = c.scalars["mixed"];
+  mixed.resize(n);
   vis.resize(n);
   occ.resize(n);
   src.resize(n);
@@ -90,6 +95,7 @@ Cloud loadRecordingFrame(const std::string& arg, const FusionOptions& options, R
     src[i] = fused.source[i];
     amp[i] = static_cast<float>((set->tof->amplitude[i] & 0x7FFF) >> 2);
     conf[i] = set->tof->confidence[i];
+    mixed[i] = fused.mixed[i];
   }
   if (c.finiteCount() == 0) throw InputError(arg + ": no point of the frame set has a valid depth");
   return c;

@@ -163,4 +163,24 @@ void boundingSphere(const std::vector<PointSet>& sets, Vec3& centre, double& rad
   radius = std::sqrt(r2);
 }
 
+int footprintPointSize(const std::vector<PointSet>& sets, const CameraSetup& camera, int height, double tof_fx) {
+  const double half = 0.5 * camera.view_angle_deg * M_PI / 180.0;
+  if (!(tof_fx > 0) || !(half > 0) || height <= 0) return 2;
+  const double f_view = 0.5 * height / std::tan(half);
+  std::vector<double> spacing;
+  for (const PointSet& s : sets) {
+    const std::size_t n = s.size(), step = std::max<std::size_t>(1, n / 4096);  // a sample is enough
+    for (std::size_t i = 0; i < n; i += step) {
+      const double x = s.xyz[3 * i], y = s.xyz[3 * i + 1], z = s.xyz[3 * i + 2];
+      const double dx = x - camera.position[0], dy = y - camera.position[1], dz = z - camera.position[2];
+      const double to_eye = std::sqrt(dx * dx + dy * dy + dz * dz), to_tof = std::sqrt(x * x + y * y + z * z);
+      if (to_eye > 0) spacing.push_back(f_view / tof_fx * to_tof / to_eye);
+    }
+  }
+  if (spacing.empty()) return 2;
+  const std::size_t k = spacing.size() * 9 / 10;  // the 90th percentile: the lens spreads the outer pixels
+  std::nth_element(spacing.begin(), spacing.begin() + k, spacing.end());
+  return static_cast<int>(std::clamp(std::ceil(spacing[k]), 1.0, 16.0));
+}
+
 }  // namespace tricam::view

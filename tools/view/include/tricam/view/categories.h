@@ -24,6 +24,7 @@ constexpr Rgb kNoColour{128, 128, 128};
  * Camera c of the rig is bit c of `visible`/`occluded`; camera 0 is the first in priority order (left in our
  * rigs), camera 1 the second (right). The *first camera* of a point is the lowest-index camera whose image it
  * projects into (visible or occluded bit set). Precedence, first match wins:
+ *  0. kMixed          — the mixed-pixel detector marked the point (field `mixed` = 1): a flying pixel.
  *  1. kCompensated    — coloured (source > 0) by a camera other than its first camera, and the first camera's
  *                       occluded bit is set: the occlusion was found and the colour taken from another camera.
  *  2. kOccludedFirst  — occluded in camera 0 (left) and not compensated (typically: no colour).
@@ -41,13 +42,14 @@ enum class Category : std::uint8_t {
   kOccludedOther,
   kCompensated,
   kNoColour,
+  kMixed,
 };
-constexpr int kCategoryCount = 6;
+constexpr int kCategoryCount = 7;
 
 /// Classifies one point; `num_cameras` (1..8) defines "every camera".
 Category classify(unsigned visible, unsigned occluded, unsigned source, int num_cameras);
-/// Float-field version (NaN or negative masks count as 0).
-Category classify(float visible, float occluded, float source, int num_cameras);
+/// Float-field version (NaN or negative masks count as 0); `mixed` > 0 classifies the point as kMixed.
+Category classify(float visible, float occluded, float source, int num_cameras, float mixed = 0.0f);
 
 /// The fixed colour of each category (distinct from each other, from kNoColour only for kNoColour itself).
 Rgb categoryColour(Category c);

@@ -53,6 +53,11 @@ CameraSetup orbitSetup(const std::array<double, 3>& centre, double radius, doubl
  * `margin` pixels outside the image are dropped. The projection is VTK's (view angle, window centre). */
 PointSet nearestPerPixel(const PointSet& points, const CameraSetup& camera, int width, int height, int margin);
 
+/** \brief The point size that closes the surface of a ToF cloud in a view of `height` pixels: the 90th percentile,
+ * over the points, of the image spacing of two neighbouring ToF pixels there, f_view / tof_fx · |p| / |p − eye| (the
+ * ToF at the origin; f_view from the camera's vertical view angle), rounded up and clamped to 1 … 16. A
+ * 176 × 144 frame seen from a 1024 × 768 colour camera gets about 5 px, its own ToF view at 704 × 576 4 px. */
+int footprintPointSize(const std::vector<PointSet>& sets, const CameraSetup& camera, int height, double tof_fx);
 /// Clouds with more than this many points per output pixel are thinned with nearestPerPixel.
 constexpr double kThinningPointsPerPixel = 2.0;
 

@@ -26,7 +26,9 @@ add_library(tricam_core
   src/isa/sampler_avx2.cpp
   src/isa/sampler_avx512.cpp
   src/isa/interleave_avx2.cpp
-  src/isa/interleave_avx512.cpp)
+  src/isa/interleave_avx512.cpp
+  src/isa/mixed_candidates_avx2.cpp
+  src/isa/mixed_candidates_avx512.cpp)
 add_library(tricam::core ALIAS tricam_core)
 set_target_properties(tricam_core PROPERTIES EXPORT_NAME core)
 target_include_directories(tricam_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

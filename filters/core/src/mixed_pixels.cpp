@@ -5,6 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "isa/dispatch.h"
+#include "mixed_candidates.h"
+
 namespace tricam {
 
 MixedPolicy parseMixedPolicy(const std::string& name) {
@@ -71,6 +74,8 @@ inline bool between(const float* z, int width, int height, int r, int c, std::pt
          side(z, i, width, r + 2 < height, zi, tol) == 0;
 }
 
+TRICAM_MIXED_CANDIDATES(mixedCandidatesBase, )
+
 }  // namespace
 
 void detectMixedPixels(const float* z, const std::uint16_t* amplitude, int width, int height,
@@ -111,28 +116,11 @@ void MixedPixelDetector::detect(const float* z, const std::uint16_t* amplitude, 
   if (!p_.enabled || w <= 0 || h <= 0) return;
   const float abs_tol = p_.depth_abs, rel_tol = p_.depth_rel;
   std::uint8_t* const cand = candidate_.data();
-  // Pass 1, branch-free: further than the noise-free tolerance from both neighbours along a row or a column
-  // (NaN neighbours compare false). The full tolerance is at least as large, so every mixed point is a candidate.
-  for (int r = 0; r < h; ++r) {
-    const float* const zr = z + static_cast<std::ptrdiff_t>(r) * w;
-    std::uint8_t* const cr = cand + static_cast<std::ptrdiff_t>(r) * w;
-    const bool vert = r > 0 && r + 1 < h;
-    const float* const up = vert ? zr - w : zr;
-    const float* const down = vert ? zr + w : zr;
-    cr[0] = cr[w - 1] = 0;
-    for (int c = 1; c + 1 < w; ++c) {
-      const float zi = zr[c], t = abs_tol + rel_tol * zi;
-      const bool horizontal = (std::fabs(zr[c - 1] - zi) > t) & (std::fabs(zr[c + 1] - zi) > t);
-      const bool vertical = (std::fabs(up[c] - zi) > t) & (std::fabs(down[c] - zi) > t);
-      cr[c] = static_cast<std::uint8_t>((zi > 0.0f) & (horizontal | vertical));
-    }
-    if (vert && w > 0) {  // the first and last column: only the column test
-      for (int c : {0, w - 1}) {
-        const float zi = zr[c], t = abs_tol + rel_tol * zi;
-        cr[c] = static_cast<std::uint8_t>((zi > 0.0f) & (std::fabs(up[c] - zi) > t) & (std::fabs(down[c] - zi) > t));
-      }
-    }
-  }
+  // Pass 1 (every mixed point is a candidate: the full tolerance is at least the noise-free one).
+  if (const isa::MixedCandidatesFn copy = isa::kernels().mixed_candidates)
+    copy(z, w, h, abs_tol, rel_tol, cand);
+  else
+    mixedCandidatesBase(z, w, h, abs_tol, rel_tol, cand);
   // Pass 2: the reference test on the candidates only.
   const bool noise = amplitude != nullptr && p_.noise_sigmas > 0.0f;
   for (std::size_t i0 = 0; i0 < n; i0 += 8) {

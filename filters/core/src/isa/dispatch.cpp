@@ -45,12 +45,14 @@ const Kernels& kernels() {
       addSamplerAvx2(k);
       addInterleaveAvx2(k);
       addOcclusionAvx2(k);
+      addMixedCandidatesAvx2(k);
     }
     if (k.level >= 2) {  // the AVX-512 copies replace the AVX2 ones where they exist
       addProjectionAvx512(k);
       addStatusPassesAvx512(k);
       addInterleaveAvx512(k);
       addOcclusionAvx512(k);
+      addMixedCandidatesAvx512(k);
       if (__builtin_cpu_supports("avx512vbmi")) addSamplerAvx512Vbmi(k);
     }
 #endif

@@ -32,6 +32,8 @@ using SampleAllFn = bool (*)(int uniform_channels, const SamplerTables& t, const
 /// interleaveXyzRgba for whole vectors: writes the first points and returns how many (the caller does the rest).
 using InterleaveFn = std::size_t (*)(const float* x, const float* y, const float* z, const std::uint32_t* rgba,
                                      std::size_t n, float* dst);
+/// The mixed-pixel detector's candidate pass (mixed_candidates.h).
+using MixedCandidatesFn = void (*)(const float* z, int w, int h, float abs_tol, float rel_tol, std::uint8_t* cand);
 /// The improved occlusion scan over one line of stride ±1 (`start` is its first point).
 using ImprovedLineFn = void (*)(const float* key, float sign, const float* depth, std::uint8_t* status,
                                 std::ptrdiff_t start, int n, const OcclusionParams& p, float footprint);
@@ -45,6 +47,7 @@ struct Kernels {
   StatusPassesFn status_passes = nullptr;
   SampleAllFn sample_all = nullptr;
   InterleaveFn interleave = nullptr;
+  MixedCandidatesFn mixed_candidates = nullptr;
   ImprovedLineFn improved_line[2][2] = {};  ///< [quantize][reverse]
   ImprovedRowsFn improved_rows[2][2] = {};  ///< [quantize][reverse]
 };
@@ -62,6 +65,8 @@ void addSamplerAvx512Vbmi(Kernels& k);
 void addInterleaveAvx2(Kernels& k);
 void addInterleaveAvx512(Kernels& k);
 void addOcclusionAvx2(Kernels& k);
+void addMixedCandidatesAvx2(Kernels& k);
+void addMixedCandidatesAvx512(Kernels& k);
 void addOcclusionAvx512(Kernels& k);
 
 }  // namespace isa

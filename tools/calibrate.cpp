@@ -458,10 +458,10 @@ int main(int argc, char** argv) {
     if (json) printJson(std::cout, report, out_path);
     return 0;
   } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-calibrate: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-calibrate: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-calibrate: " << e.what() << "\n";
+    std::cerr << "tricam-calibrate: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

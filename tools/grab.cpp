@@ -77,10 +77,7 @@ int main(int argc, char** argv) {
       f.use_camera = use;
       grabber->setFusionOptions(f);
     }
-    if (write_pcd && ::access(out_dir.c_str(), F_OK) != 0) {
-      const std::string cmd = "mkdir -p '" + out_dir + "'";
-      if (std::system(cmd.c_str()) != 0) throw std::runtime_error(out_dir + ": cannot create the output directory");
-    }
+    if (write_pcd) cli::ensureDirectory(out_dir);
     std::unique_ptr<RecordingWriter> recorder;
     if (args.has("record")) recorder = std::make_unique<RecordingWriter>(args.get("record"), rig);
 
@@ -153,7 +150,7 @@ int main(int argc, char** argv) {
           recorder->write(*s);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(m);
-          failure = e.what();
+          failure = cli::errorMessage(e);
           done = true;
           done_cv.notify_all();
         }
@@ -210,10 +207,10 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-grab: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-grab: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-grab: " << e.what() << "\n";
+    std::cerr << "tricam-grab: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

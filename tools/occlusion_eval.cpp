@@ -477,10 +477,10 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const tricam::cli::UsageError& e) {
-    std::cerr << "tricam-occlusion-eval: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-occlusion-eval: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-occlusion-eval: " << e.what() << "\n";
+    std::cerr << "tricam-occlusion-eval: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

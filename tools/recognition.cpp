@@ -303,10 +303,10 @@ int main(int argc, char** argv) {
     if (args.has("classify")) return classifyCloud(args);
     return runExperimentCli(args);
   } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-recognition: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-recognition: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-recognition: " << e.what() << "\n";
+    std::cerr << "tricam-recognition: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

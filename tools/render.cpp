@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     sim::VirtualRig rig(scene, args.getInt("threads", 2));
     const int first = args.getInt("first", 0), n = args.getInt("frames", scene.frames);
     const std::string dir = args.get("out");
+    cli::ensureDirectory(dir);
     sim::FrameSet fs;
     sim::GroundTruth gt;
     for (int f = first; f < first + n; ++f) {
@@ -63,10 +64,10 @@ int main(int argc, char** argv) {
     std::cerr << "\n";
     return 0;
   } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-render: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-render: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-render: " << e.what() << "\n";
+    std::cerr << "tricam-render: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

@@ -210,10 +210,10 @@ int main(int argc, char** argv) {
               << " panel(s), mode " << toString(mode) << ")\n";
     return 0;
   } catch (const tricam::cli::UsageError& e) {
-    std::cerr << "tricam-view: " << e.what() << "\n" << kUsage;
+    std::cerr << "tricam-view: " << cli::errorMessage(e) << "\n" << kUsage;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tricam-view: " << e.what() << "\n";
+    std::cerr << "tricam-view: " << cli::errorMessage(e) << "\n";
     return 1;
   }
 }

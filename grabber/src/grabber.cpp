@@ -117,6 +117,12 @@ Opened openDevices(const std::string& device) {
 
 }  // namespace
 
+namespace {
+/// The grabber's errors are pcl::IOException, as PCL's grabbers throw; built without PCL's source location, so
+/// that the message names the file or device and nothing of the code.
+pcl::IOException ioError(const std::string& what) { return pcl::IOException("[TricamGrabber] " + what); }
+}  // namespace
+
 TricamGrabber::TricamGrabber(const std::string& device) : TricamGrabber(device, Options()) {}
 
 TricamGrabber::TricamGrabber(const std::string& device, const Options& options) {
@@ -124,7 +130,7 @@ TricamGrabber::TricamGrabber(const std::string& device, const Options& options) 
   try {
     o = openDevices(device);
   } catch (const std::exception& e) {
-    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+    throw ioError(e.what());
   }
   init(std::move(o.devices), o.rig, options);
   name_ = device.empty() ? "virtual" : device;
@@ -142,9 +148,9 @@ void TricamGrabber::init(std::vector<std::unique_ptr<Device>> devices, const Rig
     rig_.validate("rig");
     fuser_ = std::make_unique<Fuser>(rig_, options_.fusion);
   } catch (const std::exception& e) {
-    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+    throw ioError(e.what());
   }
-  if (devices_.empty()) PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] no devices");
+  if (devices_.empty()) throw ioError("no devices");
   for (const auto& d : devices_) {
     name_ += (name_.empty() ? "" : "+") + d->name();
     blocking_ = blocking_ || d->blocking();
@@ -203,7 +209,7 @@ void TricamGrabber::start() {
     for (auto& d : devices_) d->start(cb);
   } catch (const std::exception& e) {
     stop();
-    PCL_THROW_EXCEPTION(pcl::IOException, "[TricamGrabber] " << e.what());
+    throw ioError(e.what());
   }
 }
 

@@ -50,3 +50,16 @@ else()
 endif()
 add_test(NAME cli.grab.bad_device COMMAND sh -c "$<TARGET_FILE:tricam-grab> --device tape:0 2>&1; exit 0")
 set_tests_properties(cli.grab.bad_device PROPERTIES PASS_REGULAR_EXPRESSION "unknown device")
+
+# A bad rig file: one line naming the file and the field, no C++ signature or source path.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_rig.yaml "tof:\n  width: 176\n")
+add_test(NAME cli.grab.bad_rig_message
+         COMMAND sh -c "$<TARGET_FILE:tricam-grab> --device '${CMAKE_CURRENT_BINARY_DIR}/bad_rig.yaml' --frames 1 2>&1; echo rc=$?")
+set_tests_properties(cli.grab.bad_rig_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "bad_rig.yaml: tof.height: missing.*rc=1"
+  FAIL_REGULAR_EXPRESSION "[.]cpp|[.]hpp|::TricamGrabber|@ [0-9]|const std::")
+# tricam-render creates its output directory, as tricam-grab does.
+set(_render_out ${CMAKE_CURRENT_BINARY_DIR}/render_out)
+add_test(NAME cli.render.creates_output_directory
+         COMMAND sh -c "rm -rf '${_render_out}' && $<TARGET_FILE:tricam-render> --scene ${TRICAM_DATA_DIR}/scenes/paper_fig7.yaml --out '${_render_out}/a/b' --frames 1 --threads 1 && ls '${_render_out}/a/b'")
+set_tests_properties(cli.render.creates_output_directory PROPERTIES PASS_REGULAR_EXPRESSION "000000_distance.png")

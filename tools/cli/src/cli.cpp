@@ -1,6 +1,8 @@
 #include <tricam/cli/cli.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <system_error>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -178,6 +180,20 @@ void writeLinePlot(const std::string& path, const std::string& title, const std:
     ly += 22;
   }
   if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the plot");
+}
+
+std::string errorMessage(const std::exception& e) {
+  std::string m = e.what();
+  if (m.rfind(": ", 0) == 0) m.erase(0, 2);
+  return m;
+}
+
+void ensureDirectory(const std::string& dir) {
+  std::error_code ec;
+  if (dir.empty() || std::filesystem::is_directory(dir, ec)) return;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec))
+    throw std::runtime_error(dir + ": cannot create the output directory");
 }
 
 }  // namespace tricam::cli

@@ -32,6 +32,14 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/** \brief What a tool prints for an exception: its message without the ": " that exceptions built by PCL's
+ * base class put before a message that carries no source location. */
+std::string errorMessage(const std::exception& e);
+
+/** \brief Creates `dir` and its parents if they do not exist (a tool's output directory). Throws
+ * std::runtime_error naming the directory when that fails or when it is a file. */
+void ensureDirectory(const std::string& dir);
+
 /// Minimal streaming JSON writer (objects, arrays, numbers, strings, booleans).
 class Json {
  public:

@@ -1,4 +1,5 @@
 // tricam-occlusion-eval: scores the occlusion detectors against ground truth.
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -7,6 +8,7 @@
 #include <tricam/cli/cli.h>
 #include <tricam/eval/eval.h>
 #include <tricam/eval/middlebury_set.h>
+#include <tricam/eval/mixed_baselines.h>
 #include <tricam/eval/scene_eval.h>
 
 namespace {
@@ -26,7 +28,7 @@ const char* kUsage =
     "       tricam-occlusion-eval --scene FILE [--frames N] [--method ...] [--alpha A] [--json] [--plot F.png]\n"
     "                             [--include-mixed] [--threads T] [detector options as above]\n"
     "                             [--mixed keep|uncolour|drop] [--no-mixed-filter] [--mixed-abs M]\n"
-    "                             [--mixed-rel R] [--mixed-sigmas K]\n"
+    "                             [--mixed-rel R] [--mixed-sigmas K] [--mixed-baselines]\n"
     "  Evaluates an occlusion detector on a Middlebury scene (left view = depth camera, right view = colour\n"
     "  camera to its right), or per colour camera on the virtual rig's exact ground truth, where it also\n"
     "  reports the ghost-colour and coverage fractions after two-camera compensation. Without --method it\n"
@@ -39,7 +41,17 @@ const char* kUsage =
     "  --scene also scores the mixed-pixel (flying-pixel) detector against the ground truth and applies --mixed\n"
     "  to the points it marks (default uncolour); --include-mixed counts the ground truth's mixed pixels in every\n"
     "  score. JSON per detector: cameras[] {name, precision, recall, f1, occluded_points, f1_not_visible},\n"
-    "  f1_min, ghost_fraction, coverage_fraction, mixed_detection {precision, recall, f1, true_mixed}.\n";
+    "  f1_min, ghost_fraction, coverage_fraction, mixed_detection {precision, recall, f1, true_mixed}.\n"
+    "  With --include-mixed it also prints ghost colour and coverage over all points (mixed ones included) for the\n"
+    "  selected detector with the mixed-pixel policy uncolour (\"with filter\") and keep (\"without filter\");\n"
+    "  JSON mixed_policies {uncolour, keep} {ghost_fraction, coverage_fraction, points, coloured, ghosts}.\n"
+    "  --mixed-baselines also runs PCL's answers to mixed pixels on the same organized ToF clouds and scores them\n"
+    "  like the detector: pcl::ShadowPoints (normals from pcl::IntegralImageNormalEstimation, border mirrored;\n"
+    "  removed points = mixed) and pcl::OrganizedEdgeBase (occluding | occluded, optionally NaN boundary;\n"
+    "  labelled points = mixed), each over a grid of settings; it prints the best setting of each. JSON\n"
+    "  mixed_baselines {shadowpoints, organized_edge} {precision, recall, f1, settings, sweep[]}: settings of the\n"
+    "  best are {normal_method, smoothing, max_depth_change, threshold} for shadowpoints and {threshold,\n"
+    "  neighbours, nan_boundary} for organized_edge; sweep[] holds every setting with its precision, recall, f1.\n";
 
 struct Row {
   std::string label;
@@ -182,6 +194,52 @@ void writeSceneResult(tricam::cli::Json& j, const tricam::SceneEvalResult& r) {
       .endObject();
 }
 
+/// A float setting as written in the grid (0.1, not the float's 0.1000000015).
+double gridValue(float v) { return std::round(static_cast<double>(v) * 1e6) / 1e6; }
+
+void writeSettings(tricam::cli::Json& j, const tricam::ShadowPointsSetting& s) {
+  j.value("normal_method", tricam::toString(s.method))
+      .value("smoothing", gridValue(s.smoothing))
+      .value("max_depth_change", gridValue(s.max_depth_change))
+      .value("threshold", gridValue(s.threshold));
+}
+
+void writeSettings(tricam::cli::Json& j, const tricam::OrganizedEdgeSetting& s) {
+  j.value("threshold", gridValue(s.threshold)).value("neighbours", s.neighbours).value("nan_boundary", s.nan_boundary);
+}
+
+/// A baseline's best setting (scores, then its settings) and every setting of its sweep.
+template <class Setting>
+void writeBaseline(tricam::cli::Json& j, const std::string& key, const std::vector<tricam::BaselineRow<Setting>>& rows) {
+  const auto& best = rows[tricam::bestRow(rows)];
+  j.beginObject(key)
+      .value("precision", best.scores.precision())
+      .value("recall", best.scores.recall())
+      .value("f1", best.scores.f1());
+  j.beginObject("settings");
+  writeSettings(j, best.setting);
+  j.endObject();
+  j.beginArray("sweep");
+  for (const auto& r : rows) {
+    j.beginObject();
+    writeSettings(j, r.setting);
+    j.value("precision", r.scores.precision()).value("recall", r.scores.recall()).value("f1", r.scores.f1());
+    j.endObject();
+  }
+  j.endArray();
+  j.endObject();
+}
+
+void writeGhostCoverage(tricam::cli::Json& j, const std::string& key, const tricam::SceneEvalResult& r) {
+  j.beginObject(key)
+      .value("ghost_fraction", r.ghostFraction())
+      .value("coverage_fraction", r.coverageFraction())
+      .value("points", r.valid)
+      .value("coloured", r.coloured)
+      .value("ghosts", r.ghosts)
+      .endObject();
+}
+
 std::string sceneLine(const std::string& name, const tricam::SceneEvalResult& r) {
   std::ostringstream s;
   char buf[160];
@@ -230,6 +288,20 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
   OcclusionParams none;
   none.method = OcclusionMethod::kNone;
   const SceneEvalResult nres = score(none);
+  // Over all points (mixed ones included): the selected detector with the mixed-pixel filter's colour withheld
+  // (uncolour) and without it (keep), whatever --mixed says.
+  SceneEvalResult with_filter, without_filter;
+  if (mixed) {
+    FusionOptions o = base;
+    o.occlusion = chosen;
+    o.mixed_policy = MixedPolicy::kUncolour;
+    with_filter = evaluateScene(rig, data, o, true);
+    o.mixed_policy = MixedPolicy::kKeep;
+    without_filter = evaluateScene(rig, data, o, true);
+  }
+  const bool baselines = args.has("mixed-baselines");
+  MixedBaselinesResult mb;
+  if (baselines) mb = evaluateMixedBaselines(data, shadowPointsGrid(), organizedEdgeGrid());
   std::vector<double> alphas;
   std::vector<SceneEvalResult> sweep_paper, sweep_improved;
   OcclusionParams improved = chosen;
@@ -247,11 +319,30 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
       << (mixed ? " (mixed pixels included: " : " (mixed pixels excluded: ") << main_result.mixed << ")\n";
   {
     const Scores& md = main_result.mixed_detection;
-    char buf[160];
+    char buf[256];
     std::snprintf(buf, sizeof buf, "mixed-pixel detector: P %.4f R %.4f F1 %.4f (%zu true, %zu flagged); policy %s\n",
                   md.precision(), md.recall(), md.f1(), static_cast<std::size_t>(md.tp + md.fn),
                   static_cast<std::size_t>(md.tp + md.fp), toString(base.mixed_policy));
     out << buf;
+    if (baselines) {
+      const auto& sp = mb.shadowpoints[bestRow(mb.shadowpoints)];
+      std::snprintf(buf, sizeof buf,
+                    "  shadowpoints (%s, smoothing %g, depth change %g, threshold %g): P %.4f R %.4f F1 %.4f\n",
+                    toString(sp.setting.method), sp.setting.smoothing, sp.setting.max_depth_change, sp.setting.threshold,
+                    sp.scores.precision(), sp.scores.recall(), sp.scores.f1());
+      out << buf;
+      const auto& oe = mb.organized_edge[bestRow(mb.organized_edge)];
+      std::snprintf(buf, sizeof buf, "  organized-edge (threshold %g, neighbours %d%s): P %.4f R %.4f F1 %.4f\n",
+                    oe.setting.threshold, oe.setting.neighbours, oe.setting.nan_boundary ? ", NaN boundary" : "",
+                    oe.scores.precision(), oe.scores.recall(), oe.scores.f1());
+      out << buf;
+      out << "  (best of " << mb.shadowpoints.size() << " and " << mb.organized_edge.size()
+          << " settings on these frames; --json lists every setting)\n";
+    }
+  }
+  if (mixed) {
+    out << "over all points, mixed included (selected detector):\n"
+        << sceneLine("with filter (uncolour)", with_filter) << sceneLine("without filter (keep)", without_filter);
   }
   out << sceneLine("selected " + label(chosen), main_result) << sceneLine("paper a=0.5", paper05)
       << sceneLine("zbuffer", zres) << sceneLine("none", nres);
@@ -284,6 +375,18 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
     j.value("method", toString(chosen.method)).value("alpha", chosen.alpha);
     j.value("scored_points", static_cast<double>(main_result.valid)).value("mixed_points", static_cast<double>(main_result.mixed));
     writeSceneResult(j, main_result);
+    if (mixed) {
+      j.beginObject("mixed_policies");
+      writeGhostCoverage(j, "uncolour", with_filter);
+      writeGhostCoverage(j, "keep", without_filter);
+      j.endObject();
+    }
+    if (baselines) {
+      j.beginObject("mixed_baselines");
+      writeBaseline(j, "shadowpoints", mb.shadowpoints);
+      writeBaseline(j, "organized_edge", mb.organized_edge);
+      j.endObject();
+    }
     j.beginObject("paper_alpha_0_5");
     writeSceneResult(j, paper05);
     j.endObject();
@@ -316,7 +419,7 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
 int main(int argc, char** argv) {
   using namespace tricam;
   try {
-    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard", "no-mixed-filter"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent", "mixed", "mixed-rel", "mixed-abs", "mixed-sigmas"});
+    cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard", "no-mixed-filter", "mixed-baselines"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent", "mixed", "mixed-rel", "mixed-abs", "mixed-sigmas"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;

@@ -20,8 +20,8 @@ const char* toString(BaselineNormalMethod m) {
 std::vector<ShadowPointsSetting> shadowPointsGrid() {
   std::vector<ShadowPointsSetting> grid;
   for (BaselineNormalMethod m : {BaselineNormalMethod::kAverage3dGradient, BaselineNormalMethod::kCovarianceMatrix})
-    for (float s : {5.0f, 10.0f, 20.0f})
-      for (float d : {0.02f, 0.05f, 0.2f})
+    for (float s : {3.0f, 5.0f, 10.0f, 20.0f})
+      for (float d : {0.02f, 0.05f, 0.2f, 1.0f})
         for (float t : {0.0f, 0.02f, 0.05f, 0.1f, 0.15f, 0.2f, 0.3f, 0.5f}) grid.push_back({m, s, d, t});
   return grid;
 }
@@ -30,7 +30,7 @@ std::vector<OrganizedEdgeSetting> organizedEdgeGrid() {
   std::vector<OrganizedEdgeSetting> grid;
   for (bool nan : {false, true})
     for (int k : {3, 10, 50})
-      for (float t : {0.01f, 0.02f, 0.04f, 0.06f, 0.08f, 0.1f, 0.15f, 0.2f, 0.3f}) grid.push_back({t, k, nan});
+      for (float t : {0.01f, 0.02f, 0.04f, 0.06f, 0.08f, 0.1f, 0.15f, 0.2f, 0.3f, 0.4f, 0.5f}) grid.push_back({t, k, nan});
   return grid;
 }
 

@@ -46,10 +46,10 @@ struct MixedBaselinesResult {
   std::vector<BaselineRow<OrganizedEdgeSetting>> organized_edge;
 };
 
-/// Methods {average 3D gradient, covariance matrix} × smoothing {5, 10, 20} × max depth change {0.02 (the PCL
-/// tutorial's), 0.05, 0.2 (about no NaN band)} × threshold {0 … 0.5 m}.
+/// Methods {average 3D gradient, covariance matrix} × smoothing {3, 5, 10, 20} × max depth change {0.02 (the PCL
+/// tutorial's), 0.05, 0.2, 1 (no NaN band at depth edges)} × threshold {0 … 0.5 m}.
 std::vector<ShadowPointsSetting> shadowPointsGrid();
-/// Threshold {0.01 … 0.3} × neighbours {3, 10, 50} × NaN boundary {off, on}.
+/// Threshold {0.01 … 0.5} × neighbours {3, 10, 50} × NaN boundary {off, on}.
 std::vector<OrganizedEdgeSetting> organizedEdgeGrid();
 
 /// Runs both baselines at every setting of the grids on the frames' organized ToF clouds and scores them.

@@ -129,12 +129,7 @@ std::vector<std::uint8_t> occluderEdgeTies(const MiddleburyScene& s, EdgeTieStat
 MiddleburyResult evaluateMiddlebury(const MiddleburyScene& s, const OcclusionParams& params) {
   validate(params);
   CameraVisibility view(s.rig.cameras[0].model, s.rig.cameras[0].pose, s.rig.tof.fx);
-  XyzView xyz;
-  xyz.x = s.x.data();
-  xyz.y = s.y.data();
-  xyz.z = s.z.data();
-  xyz.width = s.width;
-  xyz.height = s.height;
+  const XyzView xyz = planarXyz(s.x.data(), s.y.data(), s.z.data(), s.width, s.height);
   view.compute(xyz, params, params.method != OcclusionMethod::kNone);
   const auto& st = view.status();
   const std::vector<std::uint8_t> tie = occluderEdgeTies(s);

@@ -39,12 +39,7 @@ namespace {
 /// Detection time per frame in microseconds: projection plus detection, minus projection alone.
 double detectMicroseconds(const MiddleburyScene& s, const OcclusionParams& p, int repeats) {
   CameraVisibility view(s.rig.cameras[0].model, s.rig.cameras[0].pose, s.rig.tof.fx);
-  XyzView xyz;
-  xyz.x = s.x.data();
-  xyz.y = s.y.data();
-  xyz.z = s.z.data();
-  xyz.width = s.width;
-  xyz.height = s.height;
+  const XyzView xyz = planarXyz(s.x.data(), s.y.data(), s.z.data(), s.width, s.height);
   view.reserve(xyz.size(), p);
   using clock = std::chrono::steady_clock;
   auto best = [&](bool detect) {  // the fastest of `repeats` runs: the least disturbed by the machine

@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(TRICAM_BUILD_TESTS "Build the unit tests" ON)
 option(TRICAM_BUILD_BENCHMARKS "Build tricam-bench" ON)
+option(TRICAM_BUILD_PYTHON "Build the tricam Python module (needs Python 3 with NumPy, and pybind11)" ON)
 
 include(GNUInstallDirs)
 
@@ -40,6 +41,22 @@ add_subdirectory(recognition)  # tricam::recognition (the paper's experiment)
 add_subdirectory(tools)        # tricam::cli, tricam::eval, tricam::calibrate, tricam::view and the executables
 if(TRICAM_BUILD_TESTS)
   enable_testing()
+endif()
+# The Python module `tricam` (python/), when Python 3 (interpreter, headers, NumPy) and pybind11 are found.
+# Pass -DPython3_EXECUTABLE=/usr/bin/python3 to pick the interpreter whose pybind11 and NumPy to use.
+if(TRICAM_BUILD_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "tricam: the Python module is skipped (Python3 with Development and NumPy: ${Python3_FOUND}, "
+                   "pybind11: ${pybind11_FOUND}); install pybind11-dev python3-dev python3-numpy")
+  endif()
+endif()
+if(TRICAM_BUILD_TESTS)
   add_subdirectory(test)
 endif()
 

@@ -12,8 +12,9 @@ set_target_properties(tricam_python PROPERTIES OUTPUT_NAME _core
 target_compile_definitions(tricam_python PRIVATE TRICAM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tricam_python PRIVATE tricam_grabber tricam_eval tricam_cloud pcl_io opencv_imgcodecs)
 
-# The pure-Python part of the package, copied next to the extension on every build.
-set(TRICAM_PY_FILES ${CMAKE_CURRENT_SOURCE_DIR}/tricam/__init__.py)
+# The pure-Python part of the package (src/__init__.py, kept out of python/ so that the scripts there import
+# the built package), copied next to the extension on every build.
+set(TRICAM_PY_FILES ${CMAKE_CURRENT_SOURCE_DIR}/src/__init__.py)
 add_custom_command(TARGET tricam_python POST_BUILD
                    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${TRICAM_PY_FILES} ${CMAKE_BINARY_DIR}/python/tricam/)
 

@@ -450,3 +450,16 @@ def test_eval_scene_equals_the_tool():
     close(tricam.eval_scene(s, frames=1), run_eval("--scene", s, "--frames", "1"))
     with pytest.raises(FileNotFoundError):
         tricam.eval_scene(s + ".missing")
+
+
+# ---- the example ---------------------------------------------------------------------------------------------
+def test_example_fuse_recording(grabbed, tmp_path):
+    import os
+    import sys
+    script = SOURCE_DIR / "python" / "examples" / "fuse_recording.py"
+    subprocess.run([sys.executable, str(script), str(grabbed["rec"]), str(tmp_path)], check=True,
+                   capture_output=True, env=dict(os.environ))
+    pngs = sorted(tmp_path.glob("*_validity.png"))
+    assert len(pngs) == len(tricam.Recording(str(grabbed["rec"])))
+    img = tricam.read_image(str(pngs[0]))
+    assert img.shape == (144 * 4, 176 * 4, 3) and img.any()

@@ -7,7 +7,8 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${2:-$here/build}
 
 pkgs=(libpcl-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libusb-1.0-0-dev libboost-all-dev libeigen3-dev
-      libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config pcl-tools)
+      libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config pcl-tools
+      pybind11-dev python3-dev python3-numpy python3-pytest)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -21,16 +22,20 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
+# The Python module builds against Debian's interpreter, whose pybind11 and NumPy the list above installs
+# (another python3 earlier on PATH, e.g. pyenv's, lacks them).
+py=()
+[ -x /usr/bin/python3 ] && py=(-DPython3_EXECUTABLE=/usr/bin/python3)
 case "$mode" in
   main)
-    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=OFF -DTRICAM_BUILD_BENCHMARKS=OFF
+    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=OFF -DTRICAM_BUILD_BENCHMARKS=OFF "${py[@]}"
     cmake --build "$build" -j"$jobs"
     # The main job: the grabber on the virtual rig's demo scene (the paper's Fig. 7) — 10 fused frame sets,
     # binary PCDs (PointXYZRGBA and tricam::PointFused) in ./tricam_out, per-frame occlusion statistics.
     "$build/bin/tricam-grab" --frames 10 --out "${TRICAM_OUT:-tricam_out}"
     ;;
   test)
-    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON
+    cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON "${py[@]}"
     cmake --build "$build" -j"$jobs"
     (cd "$build" && ctest --output-on-failure -j"$jobs")
     # The grabber's threading under ThreadSanitizer: a second build of its test binary with -fsanitize=thread,

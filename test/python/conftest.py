@@ -18,12 +18,12 @@ def tool(name):
     return str(path)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def rig():
     return tricam.Rig.load(str(SOURCE_DIR / "data" / "rigs" / "tricam.yaml"))
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def grabbed(tmp_path_factory):
     """tricam-grab on the virtual rig's demo scene: 3 frame sets, their PCDs and the recording of the raw sets."""
     base = tmp_path_factory.mktemp("grab")

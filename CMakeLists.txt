@@ -43,17 +43,26 @@ if(TRICAM_BUILD_TESTS)
   enable_testing()
 endif()
 # The Python module `tricam` (python/), when Python 3 (interpreter, headers, NumPy) and pybind11 are found.
-# Pass -DPython3_EXECUTABLE=/usr/bin/python3 to pick the interpreter whose pybind11 and NumPy to use.
+# -DPython3_EXECUTABLE=PATH picks the interpreter. Without it, when the first python3 on PATH lacks NumPy or its
+# headers (a pyenv or virtualenv interpreter, say), the system's /usr/bin/python3 is tried, whose pybind11-dev,
+# python3-dev and python3-numpy tools/setup.sh installs.
 if(TRICAM_BUILD_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  if(NOT Python3_FOUND AND NOT DEFINED CACHE{Python3_EXECUTABLE} AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+    find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  endif()
   if(Python3_FOUND)
     find_package(pybind11 CONFIG QUIET)
   endif()
   if(Python3_FOUND AND pybind11_FOUND)
+    message(STATUS "tricam: the Python module builds for ${Python3_EXECUTABLE} (Python ${Python3_VERSION})")
     add_subdirectory(python)
+  elseif(NOT Python3_FOUND)
+    message(STATUS "tricam: the Python module is skipped: no Python 3 with its headers and NumPy (install "
+                   "python3-dev python3-numpy, or pass -DPython3_EXECUTABLE=PATH)")
   else()
-    message(STATUS "tricam: the Python module is skipped (Python3 with Development and NumPy: ${Python3_FOUND}, "
-                   "pybind11: ${pybind11_FOUND}); install pybind11-dev python3-dev python3-numpy")
+    message(STATUS "tricam: the Python module is skipped: pybind11 not found (install pybind11-dev)")
   endif()
 endif()
 if(TRICAM_BUILD_TESTS)

@@ -30,3 +30,12 @@ if(TRICAM_BUILD_TESTS)
                        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRICAM_BIN_DIR=${CMAKE_BINARY_DIR}/bin;TRICAM_SOURCE_DIR=${PROJECT_SOURCE_DIR};TRICAM_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
   add_dependencies(tricam_python tricam-grab tricam-occlusion-eval)
 endif()
+
+# `cmake --install` of the package into a scratch prefix, then an import from there (not from the build tree).
+if(TRICAM_BUILD_TESTS)
+  add_test(NAME python.install
+           COMMAND bash -c "rm -rf \"$1\" && \"$2\" --install \"$3\" --prefix \"$1\" > /dev/null && PYTHONPATH=\"$1/$4\" \"$5\" -c 'import sys, tricam; sys.exit(not tricam.__file__.startswith(sys.argv[1]))' \"$1\""
+                   install-test ${CMAKE_CURRENT_BINARY_DIR}/install-test ${CMAKE_COMMAND} ${CMAKE_CURRENT_BINARY_DIR}
+                   ${TRICAM_PYTHON_INSTALL_DIR} ${Python3_EXECUTABLE}
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()

@@ -463,3 +463,36 @@ def test_example_fuse_recording(grabbed, tmp_path):
     assert len(pngs) == len(tricam.Recording(str(grabbed["rec"])))
     img = tricam.read_image(str(pngs[0]))
     assert img.shape == (144 * 4, 176 * 4, 3) and img.any()
+
+
+def test_to_open3d_with_a_stand_in_module(rig, monkeypatch):
+    """The open3d branch, with a minimal stand-in for open3d's PointCloud and Vector3dVector."""
+    import sys
+    import types
+
+    class PointCloud:
+        points = colors = None
+
+    fake = types.ModuleType("open3d")
+    fake.geometry = types.SimpleNamespace(PointCloud=PointCloud)
+    fake.utility = types.SimpleNamespace(Vector3dVector=lambda a: np.asarray(a))
+    monkeypatch.setitem(sys.modules, "open3d", fake)
+    dist, xyz, images = synthetic(rig)
+    frame = tricam.Fuser(rig).fuse(xyz, images)
+    cloud = frame.to_open3d()
+    valid = np.isfinite(xyz).all(axis=2)
+    assert cloud.points.shape == (valid.sum(), 3) and cloud.points.dtype == np.float64
+    np.testing.assert_array_equal(cloud.colors * 255, frame.rgb[valid].astype(np.float64))
+    assert len(frame.to_open3d(coloured_only=True).points) == int((valid & (frame.source > 0)).sum())
+
+
+def test_mixed_drop_gives_nan_points_in_the_pcd(grabbed, tmp_path):
+    rec = tricam.Recording(str(grabbed["rec"]))
+    fs = rec[0]
+    frame = tricam.Fuser(rec.rig, mixed="drop").fuse(fs.xyz, fs.images, amplitude=fs.amplitude)
+    assert frame.mixed_policy == "drop" and frame.mixed.any()
+    path = tmp_path / "drop.pcd"
+    frame.to_pcd(str(path))
+    data = path.read_bytes()
+    body = np.frombuffer(data[data.index(b"DATA binary\n") + 12:], dtype=np.float32).reshape(-1, 4)
+    assert np.isnan(body[frame.mixed.reshape(-1) == 1, 0]).all()

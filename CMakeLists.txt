@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(TRICAM_BUILD_TESTS "Build the unit tests" ON)
 option(TRICAM_BUILD_BENCHMARKS "Build tricam-bench" ON)
+option(TRICAM_BUILD_PYTHON "Build the tricam Python module (needs Python 3 with NumPy, and pybind11)" ON)
 
 include(GNUInstallDirs)
 
@@ -40,6 +41,31 @@ add_subdirectory(recognition)  # tricam::recognition (the paper's experiment)
 add_subdirectory(tools)        # tricam::cli, tricam::eval, tricam::calibrate, tricam::view and the executables
 if(TRICAM_BUILD_TESTS)
   enable_testing()
+endif()
+# The Python module `tricam` (python/), when Python 3 (interpreter, headers, NumPy) and pybind11 are found.
+# -DPython3_EXECUTABLE=PATH picks the interpreter. Without it, when the first python3 on PATH lacks NumPy or its
+# headers (a pyenv or virtualenv interpreter, say), the system's /usr/bin/python3 is tried, whose pybind11-dev,
+# python3-dev and python3-numpy tools/setup.sh installs.
+if(TRICAM_BUILD_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  if(NOT Python3_FOUND AND NOT DEFINED CACHE{Python3_EXECUTABLE} AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+    find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  endif()
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    message(STATUS "tricam: the Python module builds for ${Python3_EXECUTABLE} (Python ${Python3_VERSION})")
+    add_subdirectory(python)
+  elseif(NOT Python3_FOUND)
+    message(STATUS "tricam: the Python module is skipped: no Python 3 with its headers and NumPy (install "
+                   "python3-dev python3-numpy, or pass -DPython3_EXECUTABLE=PATH)")
+  else()
+    message(STATUS "tricam: the Python module is skipped: pybind11 not found (install pybind11-dev)")
+  endif()
+endif()
+if(TRICAM_BUILD_TESTS)
   add_subdirectory(test)
 endif()
 

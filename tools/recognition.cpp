@@ -1,6 +1,9 @@
 // tricam-recognition: the paper's recognition experiment on the virtual rig (learn unoccluded views, test
 // occluded views fused three ways), or classification of a saved cloud against a saved database.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <functional>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -17,14 +20,19 @@ namespace {
 const char* kUsage =
     "usage: tricam-recognition [--json] [--out DIR] [--threads T] [--learn N] [--test M] [--objects FILE]\n"
     "                          [--descriptor cvfh|vfh|ourcvfh|esf] [--k K] [--pairs P] [--compare-descriptors]\n"
-    "                          [--save-db FILE] [--dump DIR] [--occluder label|grey]\n"
+    "                          [--save-db FILE] [--dump DIR] [--occluder label,grey]\n"
+    "                          [--hide left|right|both|mixed]\n"
     "       tricam-recognition --db FILE --classify CLOUD.pcd [--json]\n"
     "  Runs the recognition experiment on the virtual rig: N learning frames per object (unoccluded, default\n"
     "  50), M occluded test frames per object (default 40), three cases on the same rendered test frames:\n"
     "  (1) occlusion not detected, (2) detected and the occluded colours removed, (3) compensated from the\n"
     "  other CCD. --pairs P uses the first P pairs of the object set only. --out DIR writes the bar chart\n"
     "  (recognition.png) and the per-frame table (frames.csv); --dump DIR the first test frames as PNGs.\n"
-    "  --occluder grey: a grey bar instead of one in the pair's label colours (a sensitivity check).\n"
+    "  --occluder: the test conditions, a comma-separated list (default label,grey): label = a bar in one of\n"
+    "  the pair's label colours (own and partner alternating every 4 frames, reported by half), grey = a grey\n"
+    "  bar; every condition uses the same poses and bar placements. --hide: the CCD the occluder hides the\n"
+    "  band from (default left; both = one occluder each side, the band seen by the ToF camera only; mixed =\n"
+    "  left, right, both in turn, reported per placement).\n"
     "  With --json one JSON object goes to stdout.\n"
     "  --classify: segments a PointXYZRGBA cloud (PCD) and classifies it against a saved database.\n";
 
@@ -80,6 +88,42 @@ void writeStats(tricam::cli::Json& j, const std::string& key, const tricam::reco
   j.endObject();
 }
 
+const int kCasePairs[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+
+void writeMcnemar(tricam::cli::Json& j, const tricam::recognition::ExperimentResult& r) {
+  using namespace tricam::recognition;
+  j.beginObject("mcnemar");
+  for (const auto& p : kCasePairs) {
+    const auto d = discordant(r, predictions(r, p[0]), predictions(r, p[1]));
+    j.beginObject(std::string(caseKey(p[0])) + "_vs_" + caseKey(p[1]))
+        .value("only_first", d.first)
+        .value("only_second", d.second)
+        .value("p", mcnemarExact(d.first, d.second))
+        .endObject();
+  }
+  j.endObject();
+}
+
+tricam::recognition::ExperimentResult conditionSubset(const tricam::recognition::ExperimentResult& r,
+                                                      tricam::recognition::OccluderCondition c) {
+  return subset(r, [c](const tricam::recognition::TestFrame& t) { return t.condition == c; });
+}
+
+/// Cases with confusion matrices, baselines and McNemar counts of one condition's frames.
+void writeConditionStats(tricam::cli::Json& j, const tricam::recognition::ExperimentResult& r) {
+  using namespace tricam::recognition;
+  j.value("test_frames", r.tests.size());
+  j.beginObject("cases");
+  for (int c = 0; c < kCases; ++c) writeStats(j, caseKey(c), caseStats(r, predictions(r, c)), true);
+  j.endObject();
+  j.beginObject("baselines");
+  writeStats(j, "shape_only", caseStats(r, shapePredictions(r)), false);
+  for (int c = 0; c < kCases; ++c)
+    writeStats(j, std::string("colour_only_") + caseKey(c), caseStats(r, colourPredictions(r, c)), false);
+  j.endObject();
+  writeMcnemar(j, r);
+}
+
 int classifyCloud(const tricam::cli::Args& args) {
   using namespace tricam::recognition;
   const Database db = Database::load(args.get("db"));
@@ -101,17 +145,101 @@ int classifyCloud(const tricam::cli::Args& args) {
   return 0;
 }
 
-void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& r) {
+/// One row of the headline table: the test frames of one bar colour, or a whole condition.
+struct Row {
+  std::string key, label, hide;
+  std::function<bool(const tricam::recognition::TestFrame&)> keep;
+};
+
+/// The design of a condition in words (the label of its one-number summary).
+std::string design(tricam::recognition::OccluderCondition c) {
+  return c == tricam::recognition::OccluderCondition::kLabel
+             ? "bar in a label colour of the pair, own and partner alternating every 4 frames"
+             : "grey bar";
+}
+
+/// The rows: per condition (label: own-colour half, partner-colour half, both; grey), and per placement
+/// (hidden from the left / right / both CCDs) when the frames mix placements.
+std::vector<Row> headlineRows(const tricam::recognition::ExperimentResult& r) {
   using namespace tricam::recognition;
-  char buf[256];
+  std::vector<Hide> placements;
+  for (const auto& t : r.tests)
+    if (std::find(placements.begin(), placements.end(), t.hide) == placements.end()) placements.push_back(t.hide);
+  std::sort(placements.begin(), placements.end());
+  std::vector<Row> rows;
+  for (const Hide h : placements) {
+    const std::string prefix = placements.size() > 1 ? std::string(toString(h)) + ": " : std::string();
+    const std::string key = placements.size() > 1 ? std::string(toString(h)) + "." : std::string();
+    auto add = [&](const std::string& k, const std::string& label, std::function<bool(const TestFrame&)> keep) {
+      rows.push_back({key + k, prefix + label, toString(h), [h, keep](const TestFrame& t) { return t.hide == h && keep(t); }});
+    };
+    for (const OccluderCondition c : r.conditions) {
+      if (c == OccluderCondition::kLabel) {
+        add("own_colour", "bar in the object's own label colour", [](const TestFrame& t) { return t.bar == BarColour::kOwn; });
+        add("partner_colour", "bar in the partner's label colour",
+            [](const TestFrame& t) { return t.bar == BarColour::kPartner; });
+        add("label_summary", "summary: both halves together",
+            [](const TestFrame& t) { return t.condition == OccluderCondition::kLabel; });
+      } else {
+        add("grey", "grey bar", [](const TestFrame& t) { return t.bar == BarColour::kGrey; });
+      }
+    }
+  }
+  return rows;
+}
+
+void printHeadline(std::ostream& out, const tricam::recognition::ExperimentResult& r, tricam::recognition::Hide hide) {
+  using namespace tricam::recognition;
+  char buf[320];
   out << "objects " << r.labels.size() << " (" << r.pairs.size() << " pairs), learning views " << r.learn_frames
-      << ", test views " << r.test_frames << ", descriptor " << toString(r.database.descriptor) << " + HS histogram\n";
+      << ", test views " << r.test_frames << " (" << r.conditions.size() << " condition(s) on the same poses), descriptor "
+      << toString(r.database.descriptor) << " + HS histogram\n";
   std::snprintf(buf, sizeof buf, "colour weight %.2f (leave-one-out on the learning views: %.3f), scales shape %.4g colour %.4g\n",
                 r.database.colour_weight,
                 r.weight_loo.empty() ? 0.0
                                      : r.weight_loo[static_cast<std::size_t>(std::lround(r.database.colour_weight * 20))],
                 r.database.shape_scale, r.database.colour_scale);
   out << buf;
+  std::snprintf(buf, sizeof buf, "minimum yaw gap between a test view and any learning view: %.2f deg\n", r.min_yaw_gap_deg);
+  out << buf;
+  static const char* kHideText[] = {"the left CCD", "the right CCD", "both CCDs (one occluder each side)",
+                                    "the left, the right, both CCDs in turn"};
+  out << "the occluder hides the planned band from " << kHideText[static_cast<int>(hide)] << "\n";
+  out << "accuracy [95% Wilson] per case; exact McNemar p between the cases on the same frames\n";
+  std::snprintf(buf, sizeof buf, "%-38s | %6s | %-22s | %-22s | %-22s | %-8s %-8s %-8s\n", "test frames", "frames",
+                caseLabel(0), caseLabel(1), caseLabel(2), "(1)v(2)", "(2)v(3)", "(1)v(3)");
+  out << buf;
+  for (const Row& row : headlineRows(r)) {
+    const ExperimentResult s = subset(r, row.keep);
+    std::string line;
+    std::snprintf(buf, sizeof buf, "%-38s | %6zu", row.label.c_str(), s.tests.size());
+    line += buf;
+    for (int c = 0; c < kCases; ++c) {
+      const CaseStats st = caseStats(s, predictions(s, c));
+      std::snprintf(buf, sizeof buf, " | %5.1f%% [%5.1f, %5.1f]  ", 100 * st.accuracy, 100 * st.ci.lo, 100 * st.ci.hi);
+      line += buf;
+    }
+    line += " |";
+    for (const auto& p : kCasePairs) {
+      const auto d = discordant(s, predictions(s, p[0]), predictions(s, p[1]));
+      std::snprintf(buf, sizeof buf, " %-8.2g", mcnemarExact(d.first, d.second));
+      line += buf;
+    }
+    out << line << "\n";
+  }
+  for (std::size_t c = 0; c < r.conditions.size(); ++c) {
+    std::snprintf(buf, sizeof buf, "condition %-5s: %.1f thread-s rendering/fusing/describing its test frames\n",
+                  toString(r.conditions[c]), r.condition_seconds[c]);
+    out << buf;
+  }
+  std::snprintf(buf, sizeof buf, "learning frames (shared by all conditions): %.1f thread-s\n", r.learn_seconds);
+  out << buf;
+}
+
+/// The detailed statistics of one condition: baselines, McNemar counts, band placements, confusion.
+void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& r) {
+  using namespace tricam::recognition;
+  char buf[256];
   out << "case                   | accuracy          95% Wilson      | pair    | within pair | shape only | colour only\n";
   const CaseStats shape = caseStats(r, shapePredictions(r));
   for (int c = 0; c < kCases; ++c) {
@@ -121,8 +249,7 @@ void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& 
                   100 * s.within_pair, 100 * shape.accuracy, 100 * col.accuracy);
     out << buf;
   }
-  const int pairs[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-  for (const auto& p : pairs) {
+  for (const auto& p : kCasePairs) {
     const auto d = discordant(r, predictions(r, p[0]), predictions(r, p[1]));
     std::snprintf(buf, sizeof buf, "McNemar (%d) vs (%d): only (%d) right %d, only (%d) right %d, exact p = %.3g\n", p[0] + 1,
                   p[1] + 1, p[0] + 1, d.first, p[1] + 1, d.second, mcnemarExact(d.first, d.second));
@@ -155,28 +282,37 @@ void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& 
 void writeOutputs(const std::string& dir, const tricam::recognition::ExperimentResult& r, std::ostream& log) {
   using namespace tricam::recognition;
   ::mkdir(dir.c_str(), 0755);
-  std::vector<BarSeries> series(2);
-  series[0] = {"object accuracy (95% Wilson)", {}, {}, {}, 0x1f77b4};
-  series[1] = {"pair accuracy", {}, {}, {}, 0xaec7e8};
+  // One group per headline row, one bar per case (95 % Wilson whiskers).
+  const unsigned colours[kCases] = {0xd62728, 0xff7f0e, 0x2ca02c};
+  std::vector<BarSeries> series(kCases);
+  for (int c = 0; c < kCases; ++c) series[c] = {caseLabel(c), {}, {}, {}, colours[c]};
   std::vector<std::string> groups;
-  for (int c = 0; c < kCases; ++c) {
-    const CaseStats s = caseStats(r, predictions(r, c));
-    series[0].value.push_back(s.accuracy);
-    series[0].lo.push_back(s.ci.lo);
-    series[0].hi.push_back(s.ci.hi);
-    series[1].value.push_back(s.pair_accuracy);
-    groups.push_back(caseLabel(c));
+  std::vector<double> reference;
+  for (const Row& row : headlineRows(r)) {
+    const ExperimentResult s = subset(r, row.keep);
+    for (int c = 0; c < kCases; ++c) {
+      const CaseStats st = caseStats(s, predictions(s, c));
+      series[c].value.push_back(st.accuracy);
+      series[c].lo.push_back(st.ci.lo);
+      series[c].hi.push_back(st.ci.hi);
+    }
+    groups.push_back(row.key);
+    reference.push_back(std::nan(""));
   }
-  writeBarChart(dir + "/recognition.png", "Recognition rate of look-alike objects under occlusion (virtual rig)", groups,
-                series, {0.5, 0.75, 0.925}, "paper: 50 / 75 / 92.5%");
+  writeBarChart(dir + "/recognition.png", "Recognition of look-alike objects under occlusion, by occluder colour (virtual rig)",
+                groups, series, reference, "");
   const std::string csv = dir + "/frames.csv";
   FILE* f = std::fopen(csv.c_str(), "w");
   if (!f) throw std::runtime_error(csv + ": cannot write");
-  std::fprintf(f, "object,frame,yaw_deg,occluder_z,band,planned_label_hidden,target_points,left_occluded,segmented,"
+  std::fprintf(f, "condition,bar,hide,object,frame,yaw_deg,occluder_z,band,planned_label_hidden,target_points,left_occluded,right_occluded,"
+                  "segmented,"
                   "pred_no_detection,pred_detection,pred_compensation,pred_shape\n");
   for (const auto& t : r.tests)
-    std::fprintf(f, "%s,%d,%.2f,%.3f,%s,%.2f,%d,%d,%d,%s,%s,%s,%s\n", r.labels[t.object].c_str(), t.frame, t.yaw_deg,
+    std::fprintf(f, "%s,%s,%s,%s,%d,%.2f,%.3f,%s,%.2f,%d,%d,%d,%d,%s,%s,%s,%s\n", toString(t.condition), toString(t.bar),
+                 toString(t.hide),
+                 r.labels[t.object].c_str(), t.frame, t.yaw_deg,
                  t.occluder_z, toString(t.mode), t.planned_patch_hidden, t.target_points, t.left_occluded_points,
+                 t.right_occluded_points,
                  t.segmented_points, t.predicted[0] < 0 ? "-" : r.labels[t.predicted[0]].c_str(),
                  t.predicted[1] < 0 ? "-" : r.labels[t.predicted[1]].c_str(),
                  t.predicted[2] < 0 ? "-" : r.labels[t.predicted[2]].c_str(),
@@ -206,9 +342,25 @@ int runExperimentCli(const tricam::cli::Args& args) {
     throw cli::UsageError(std::string("--descriptor: ") + e.what());
   }
   opt.compare_descriptors = args.has("compare-descriptors");
-  const std::string occ = args.get("occluder", "label");
-  if (occ != "label" && occ != "grey") throw cli::UsageError("--occluder: expected label or grey, got '" + occ + "'");
-  opt.label_coloured_occluder = occ == "label";
+  opt.conditions.clear();
+  std::stringstream occ(args.get("occluder", "label,grey"));
+  for (std::string item; std::getline(occ, item, ',');) {
+    OccluderCondition c;
+    try {
+      c = parseOccluderCondition(item);
+    } catch (const std::invalid_argument& e) {
+      throw cli::UsageError(std::string("--occluder: ") + e.what());
+    }
+    if (std::find(opt.conditions.begin(), opt.conditions.end(), c) != opt.conditions.end())
+      throw cli::UsageError("--occluder: '" + item + "' given twice");
+    opt.conditions.push_back(c);
+  }
+  if (opt.conditions.empty()) throw cli::UsageError("--occluder: no condition given");
+  try {
+    opt.hide = parseHide(args.get("hide", "left"));
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("--hide: ") + e.what());
+  }
   if (args.has("dump")) {
     opt.dump_dir = args.get("dump");
     ::mkdir(opt.dump_dir.c_str(), 0755);
@@ -226,7 +378,11 @@ int runExperimentCli(const tricam::cli::Args& args) {
 
   const bool json = args.has("json");
   std::ostream& out = json ? std::cerr : std::cout;
-  printTable(out, r);
+  printHeadline(out, r, opt.hide);
+  for (const OccluderCondition c : r.conditions) {
+    out << "\n-- condition " << toString(c) << " (" << design(c) << ")\n";
+    printTable(out, conditionSubset(r, c));
+  }
   char buf[160];
   std::snprintf(buf, sizeof buf, "wall time %.1f s (experiment %.1f s), %d threads, load average %.2f -> %.2f\n", wall,
                 r.seconds, opt.threads, load0, load1);
@@ -241,25 +397,32 @@ int runExperimentCli(const tricam::cli::Args& args) {
     j.beginObject();
     j.value("objects", r.labels.size()).value("learn_frames", r.learn_frames).value("test_frames", r.test_frames);
     j.value("descriptor", toString(r.database.descriptor)).value("colour_weight", r.database.colour_weight).value("k", opt.k);
-    j.beginObject("cases");
-    for (int c = 0; c < kCases; ++c) writeStats(j, caseKey(c), caseStats(r, predictions(r, c)), true);
+    j.value("min_yaw_gap_deg", r.min_yaw_gap_deg).value("hide", toString(opt.hide));
+    // The one-number summary: the first condition, all its frames, with its design.
+    const ExperimentResult first = conditionSubset(r, r.conditions[0]);
+    j.beginObject("summary").value("condition", toString(r.conditions[0])).value("design", design(r.conditions[0]));
+    writeConditionStats(j, first);
     j.endObject();
-    j.beginObject("baselines");
-    writeStats(j, "shape_only", caseStats(r, shapePredictions(r)), false);
-    for (int c = 0; c < kCases; ++c)
-      writeStats(j, std::string("colour_only_") + caseKey(c), caseStats(r, colourPredictions(r, c)), false);
-    j.endObject();
-    j.beginObject("mcnemar");
-    const int pr[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-    for (const auto& p : pr) {
-      const auto d = discordant(r, predictions(r, p[0]), predictions(r, p[1]));
-      j.beginObject(std::string(caseKey(p[0])) + "_vs_" + caseKey(p[1]))
-          .value("only_first", d.first)
-          .value("only_second", d.second)
-          .value("p", mcnemarExact(d.first, d.second))
-          .endObject();
+    j.beginArray("rows");
+    for (const Row& row : headlineRows(r)) {
+      const ExperimentResult s = subset(r, row.keep);
+      j.beginObject().value("row", row.key).value("label", row.label).value("hide", row.hide).value("frames", s.tests.size());
+      j.beginObject("cases");
+      for (int c = 0; c < kCases; ++c) writeStats(j, caseKey(c), caseStats(s, predictions(s, c)), false);
+      j.endObject();
+      writeMcnemar(j, s);
+      j.endObject();
     }
-    j.endObject();
+    j.endArray();
+    j.beginArray("conditions");
+    for (std::size_t c = 0; c < r.conditions.size(); ++c) {
+      j.beginObject().value("condition", toString(r.conditions[c])).value("design", design(r.conditions[c]));
+      j.value("thread_seconds", r.condition_seconds[c]);
+      writeConditionStats(j, conditionSubset(r, r.conditions[c]));
+      j.endObject();
+    }
+    j.endArray();
+    j.value("learn_thread_seconds", r.learn_seconds);
     j.beginArray("labels");
     for (const auto& l : r.labels) j.value("", l);
     j.endArray();
@@ -293,7 +456,7 @@ int main(int argc, char** argv) {
   try {
     const cli::Args args(argc, argv, {"json", "compare-descriptors", "help"},
                          {"out", "threads", "learn", "test", "objects", "descriptor", "k", "pairs", "save-db", "db",
-                          "classify", "dump", "occluder"});
+                          "classify", "dump", "occluder", "hide"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;

@@ -24,8 +24,12 @@ constexpr float kLearnYawDeg = 60.f;  ///< learning yaws span ±60°
 constexpr float kTestYawDeg = 48.f;   ///< test yaws span ±48° (the label faces the rig)
 constexpr float kBaselineLeft = 0.1f; ///< the left CCD's offset from the ToF camera (rig: x = −0.10 m)
 constexpr int kShapeKinds = 4;
-/// Scene object indices of a test scene: 0 the table, 1 and 2 the occluder in each label colour, then the parts.
-constexpr int kFirstTestPart = 3;
+/// Scene object indices of a test scene: 0 the table, then the occluder in each pair member's label colour
+/// and in the set file's colour (colour 0, 1, 2), each twice: the one left of the band (hiding it from the left
+/// CCD) and the one right of it (hiding it from the right CCD); then the object's parts.
+int occluderIndex(int colour, int side) { return 1 + 2 * colour + side; }
+constexpr int kGreyColour = 2;
+constexpr int kFirstTestPart = 7;
 const ShapeDescriptor kAllDescriptors[kShapeKinds] = {ShapeDescriptor::kVFH, ShapeDescriptor::kCVFH,
                                                       ShapeDescriptor::kOURCVFH, ShapeDescriptor::kESF};
 
@@ -106,19 +110,29 @@ void objectExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a
 
 float learnYaw(int i, int n) { return n == 1 ? 0.f : -kLearnYawDeg + 2.f * kLearnYawDeg * i / (n - 1); }
 
-/// Test yaws lie inside ±48° and at least 30 % of a learning step away from every learning yaw.
-float testYaw(int k, int m, int n_learn) {
+/// Test yaws are spread evenly over ±48°; one nearer than `min_gap` degrees to a learning yaw moves to the
+/// midpoint between the two learning yaws around it (half a step from both, the largest gap there is).
+float testYaw(int k, int m, int n_learn, float min_gap) {
   float yaw = -kTestYawDeg + 2.f * kTestYawDeg * (k + 0.5f) / m;
   const float step = n_learn > 1 ? 2.f * kLearnYawDeg / (n_learn - 1) : 360.f;
   const float rel = (yaw + kLearnYawDeg) / step;
   const float frac = rel - std::floor(rel);
-  if (frac < 0.3f || frac > 0.7f) yaw = -kLearnYawDeg + (std::floor(rel) + 0.5f) * step;
+  if (std::min(frac, 1.f - frac) * step < min_gap) yaw = -kLearnYawDeg + (std::floor(rel) + 0.5f) * step;
   return yaw;
+}
+
+/// Distance in degrees from `yaw` to the nearest of the n learning yaws.
+float learnYawGap(float yaw, int n) {
+  float gap = 1e9f;
+  for (int i = 0; i < n; ++i) gap = std::min(gap, std::abs(yaw - learnYaw(i, n)));
+  return gap;
 }
 
 struct TestPlan {
   Eigen::Isometry3f motion;
-  Eigen::Isometry3f occluder;
+  Eigen::Isometry3f occluder[2];  ///< left of the band (hides it from the left CCD), right of it (from the right)
+  bool used[2] = {true, false};
+  Hide hide = Hide::kLeft;
   int colour = 0;  ///< which member's label colour the occluder has
   float yaw = 0, z_o = 0, planned = 0;
   BandMode mode = BandMode::kNone;
@@ -126,14 +140,19 @@ struct TestPlan {
 
 /** The test frame k of an object. Occluder (a bar) at depth z_o in front of the object; its right edge
  * (as the ToF camera sees it) at azimuth a_e hides from the left CCD the band [a_e, a_e + w] with
- * w = b (1/z_o − 1/z) (b the left CCD's baseline, z the patch's depth). Every 4 frames: twice the band
- * covers the label (kFull), once its left half (kPartial), once the band falls on the object beside the
- * label (kNone: the bar just right of the label, or the band ending just left of it, whichever side has
- * more of the object). The occluder's colour alternates every 4 frames
- * between the pair's two label colours. */
-TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, int m, int n_learn, int salt) {
+ * w = b (1/z_o − 1/z) (b the CCDs' baseline, z the patch's depth); a bar whose left edge is at a_e + w hides
+ * the same band from the right CCD (the cameras sit symmetrically about the ToF camera). Every 4 frames:
+ * twice the band covers the label (kFull), once its left half (kPartial), once the band falls on the object
+ * beside the label (kNone: the bar just right of the label, or the band ending just left of it, whichever
+ * side has more of the object; with a right-hand bar on the left side, the bar just left of the label and
+ * the band beyond it). The occluder's colour alternates every 4 frames between the pair's two label colours. */
+TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, int m, int n_learn, int salt,
+                  float min_gap, Hide hide) {
   TestPlan t;
-  t.yaw = testYaw(k, m, n_learn);
+  t.hide = hide == Hide::kMixed ? static_cast<Hide>(k % 3) : hide;
+  t.used[0] = t.hide != Hide::kRight;
+  t.used[1] = t.hide != Hide::kLeft;
+  t.yaw = testYaw(k, m, n_learn, min_gap);
   const Eigen::Vector3f shift(0.035f * std::sin(1.7f * k + salt), 0.f, 0.04f * std::cos(1.3f * k + 0.5f * salt));
   t.motion = objectMotion(o, t.yaw, shift);
   t.z_o = 0.50f + 0.01f * static_cast<float>((7 * k + salt) % 10);
@@ -153,18 +172,22 @@ TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, 
       objectExtent(o, t.motion, o_min, o_max);
       if (o_max - a_max >= a_min - o_min)
         a_e = a_max + 0.005f + width / t.z_o;  // the bar just right of the label, the band beyond it
-      else
+      else if (!t.used[1])
         a_e = a_min - 0.005f - w;  // the band ends just left of the label
+      else
+        a_e = a_min - 0.005f - width / t.z_o - w;  // the right-hand bar just left of the label, the band beyond it
       break;
     }
   }
   const float span = std::max(1e-6f, a_max - a_min);
   t.planned = std::clamp((std::min(a_max, a_e + w) - std::max(a_min, a_e)) / span, 0.f, 1.f);
-  const float x_e = a_e * t.z_o;
   const Eigen::Vector3f base = occluder.shape.pose.translation();
-  t.occluder = Eigen::Isometry3f::Identity();
-  t.occluder.translate(Eigen::Vector3f(x_e - 0.5f * width, base.y(), t.z_o + 0.5f * occluder.shape.size.z()));
-  t.occluder.rotate(occluder.shape.pose.linear());
+  const float centre_x[2] = {a_e * t.z_o - 0.5f * width, (a_e + w) * t.z_o + 0.5f * width};
+  for (int side = 0; side < 2; ++side) {
+    t.occluder[side] = Eigen::Isometry3f::Identity();
+    t.occluder[side].translate(Eigen::Vector3f(centre_x[side], base.y(), t.z_o + 0.5f * occluder.shape.size.z()));
+    t.occluder[side].rotate(occluder.shape.pose.linear());
+  }
   return t;
 }
 
@@ -221,9 +244,11 @@ class Runner {
   Runner(const ObjectSet& set, const ExperimentOptions& opt, const std::vector<int>& objects)
       : set_(set), opt_(opt), objects_(objects) {
     learn_.resize(objects.size(), std::vector<ViewData>(opt.learn));
-    test_.resize(objects.size(), std::vector<ViewData>(opt.test));
-    tests_.resize(objects.size(), std::vector<TestFrame>(opt.test));
-    total_ = static_cast<int>(objects.size()) * (opt.learn + opt.test);
+    const std::size_t nt = opt.test * opt.conditions.size();
+    test_.assign(objects.size(), std::vector<ViewData>(nt));
+    tests_.resize(objects.size(), std::vector<TestFrame>(nt));
+    condition_seconds_.assign(opt.conditions.size(), 0.0);
+    total_ = static_cast<int>(objects.size() * (opt.learn + nt));
   }
 
   void run() {
@@ -243,7 +268,9 @@ class Runner {
   }
 
   std::vector<std::vector<ViewData>> learn_, test_;
-  std::vector<std::vector<TestFrame>> tests_;
+  std::vector<std::vector<TestFrame>> tests_;  ///< [object][condition · test + frame]
+  std::vector<double> condition_seconds_;
+  double learn_seconds_ = 0;
 
  private:
   sim::Scene sceneFor(const ObjectSpec& o, int frames, bool test) const {
@@ -252,20 +279,39 @@ class Runner {
     s.objects.clear();
     s.objects.push_back(set_.table);
     if (test) {
-      for (int c = 0; c < 2; ++c) {  // two occluders, one per label colour; the unused one parked away
-        sim::SceneObject occ = set_.occluder;
-        occ.name = c == 0 ? "occluder.a" : "occluder.b";
-        if (opt_.label_coloured_occluder) {
-          occ.material.color = labelOfMember(o, c);
-          occ.material.texture = cv::Mat();
+      // Copies of the occluder in each pair member's label colour and as the set file has it, each twice
+      // (left and right of the band; occluderIndex); each frame places the ones it uses and parks the rest.
+      for (int c = 0; c < 3; ++c)
+        for (int side = 0; side < 2; ++side) {
+          sim::SceneObject occ = set_.occluder;
+          occ.name = std::string(c == 0 ? "occluder.a" : c == 1 ? "occluder.b" : "occluder.grey") +
+                     (side == 0 ? ".left" : ".right");
+          if (c < kGreyColour) {
+            occ.material.color = labelOfMember(o, c);
+            occ.material.texture = cv::Mat();
+          }
+          s.objects.push_back(occ);
         }
-        s.objects.push_back(occ);
-      }
     } else {
       s.rig.cameras.resize(1);  // learning needs only the primary (left) CCD: the right one is not rendered
     }
     for (const auto& p : o.parts) s.objects.push_back(p);
     return s;
+  }
+
+  /// Which member of its pair (0 or 1, in the set file's order) the object is.
+  int memberIndex(const ObjectSpec& o) const {
+    int seen = 0;
+    for (const auto& x : set_.objects) {
+      if (&x == &o) return seen;
+      seen += x.pair == o.pair;
+    }
+    return 0;
+  }
+
+  void addSeconds(double& slot, double s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    slot += s;
   }
 
   Eigen::Vector3f labelOfMember(const ObjectSpec& o, int member) const {
@@ -282,6 +328,7 @@ class Runner {
   }
 
   void runLearn(int oi) {
+    const auto t0 = Clock::now();
     const ObjectSpec& o = set_.objects[objects_[oi]];
     sim::Scene s = sceneFor(o, opt_.learn, false);
     for (int i = 0; i < opt_.learn; ++i) {
@@ -302,21 +349,30 @@ class Runner {
       describe(clouds, opt_, learn_[oi][i]);
       tick();
     }
+    addSeconds(learn_seconds_, since(t0));
   }
 
   void runTest(int oi) {
     const ObjectSpec& o = set_.objects[objects_[oi]];
-    sim::Scene s = sceneFor(o, opt_.test, true);
+    const int nc = static_cast<int>(opt_.conditions.size()), member = memberIndex(o);
+    // Scene frame f = condition · test + k: the same pose and bar placement k in every condition.
+    sim::Scene s = sceneFor(o, opt_.test * nc, true);
     std::vector<TestPlan> plans;
     const Eigen::Isometry3f parked = Eigen::Isometry3f(Eigen::Translation3f(0.f, 10.f, -5.f));
-    for (int k = 0; k < opt_.test; ++k) {
-      const TestPlan t = planTest(o, set_.occluder, k, opt_.test, opt_.learn, objects_[oi]);
-      plans.push_back(t);
-      keyframe(s.objects[1], k, t.colour == 0 ? t.occluder : parked);
-      keyframe(s.objects[2], k, t.colour == 1 ? t.occluder : parked);
-      for (std::size_t p = 0; p < o.parts.size(); ++p)
-        keyframe(s.objects[kFirstTestPart + p], k, t.motion * o.parts[p].shape.pose);
-    }
+    for (int k = 0; k < opt_.test; ++k)
+      plans.push_back(
+          planTest(o, set_.occluder, k, opt_.test, opt_.learn, objects_[oi], opt_.min_yaw_gap_deg, opt_.hide));
+    for (int ci = 0; ci < nc; ++ci)
+      for (int k = 0; k < opt_.test; ++k) {
+        const TestPlan& t = plans[k];
+        const int f = ci * opt_.test + k;
+        const int colour = opt_.conditions[ci] == OccluderCondition::kLabel ? t.colour : kGreyColour;
+        for (int c = 0; c < 3; ++c)
+          for (int side = 0; side < 2; ++side)
+            keyframe(s.objects[occluderIndex(c, side)], f, c == colour && t.used[side] ? t.occluder[side] : parked);
+        for (std::size_t p = 0; p < o.parts.size(); ++p)
+          keyframe(s.objects[kFirstTestPart + p], f, t.motion * o.parts[p].shape.pose);
+      }
     sim::VirtualRig rig(s, 1);
     std::vector<Fuser> fusers;
     for (int c = 0; c < kCases; ++c) {
@@ -330,30 +386,40 @@ class Runner {
     sim::FrameSet fs;
     sim::GroundTruth truth;
     std::vector<Cloud> clouds(kCases);
-    for (int k = 0; k < opt_.test; ++k) {
-      rig.render(k, fs, &truth);  // rendered once, fused three times
+    for (int f = 0; f < opt_.test * nc; ++f) {
+      const auto t0 = Clock::now();
+      const int ci = f / opt_.test, k = f % opt_.test;
+      rig.render(f, fs, &truth);  // rendered once, fused three times
       const XyzView xyz = fs.xyz();
       const auto images = fs.imageViews();
       for (int c = 0; c < kCases; ++c) {
         fusers[c].fuse(xyz, images, fused);
         toPointCloud(xyz, fused, clouds[c]);
       }
-      describe(clouds, opt_, test_[oi][k]);
-      TestFrame& tf = tests_[oi][k];
+      describe(clouds, opt_, test_[oi][f]);
+      TestFrame& tf = tests_[oi][f];
       tf.object = oi;
       tf.frame = k;
+      tf.condition = opt_.conditions[ci];
+      tf.bar = tf.condition == OccluderCondition::kGrey ? BarColour::kGrey
+               : plans[k].colour == member             ? BarColour::kOwn
+                                                       : BarColour::kPartner;
       tf.yaw_deg = plans[k].yaw;
       tf.occluder_z = plans[k].z_o;
       tf.mode = plans[k].mode;
+      tf.hide = plans[k].hide;
       tf.planned_patch_hidden = plans[k].planned;
       for (std::size_t i = 0; i < truth.tof.object.size(); ++i)
         if (truth.tof.object[i] >= kFirstTestPart) {
           ++tf.target_points;
           tf.left_occluded_points += truth.status[0][i] == kOccluded;
+          tf.right_occluded_points += truth.status[1][i] == kOccluded;
         }
-      tf.segmented_points = test_[oi][k].points;
-      if (!opt_.dump_dir.empty() && k < opt_.dump_frames) dump(o.name, k, fs, clouds);
-      tf.coloured_points = test_[oi][k].coloured;
+      tf.segmented_points = test_[oi][f].points;
+      if (!opt_.dump_dir.empty() && k < opt_.dump_frames)
+        dump(o.name + (ci > 0 ? std::string("_") + toString(opt_.conditions[ci]) : std::string()), k, fs, clouds);
+      tf.coloured_points = test_[oi][f].coloured;
+      addSeconds(condition_seconds_[ci], since(t0));
       tick();
     }
   }
@@ -427,6 +493,28 @@ const char* caseLabel(int c) {
   static const char* k[] = {"(1) not detected", "(2) detected, removed", "(3) compensated"};
   return k[c];
 }
+const char* toString(OccluderCondition c) {
+  static const char* k[] = {"label", "grey"};
+  return k[static_cast<int>(c)];
+}
+OccluderCondition parseOccluderCondition(const std::string& s) {
+  for (int i = 0; i < 2; ++i)
+    if (s == toString(static_cast<OccluderCondition>(i))) return static_cast<OccluderCondition>(i);
+  throw std::invalid_argument("expected label or grey, got '" + s + "'");
+}
+const char* toString(Hide h) {
+  static const char* k[] = {"left", "right", "both", "mixed"};
+  return k[static_cast<int>(h)];
+}
+Hide parseHide(const std::string& s) {
+  for (int i = 0; i < 4; ++i)
+    if (s == toString(static_cast<Hide>(i))) return static_cast<Hide>(i);
+  throw std::invalid_argument("expected left, right, both or mixed, got '" + s + "'");
+}
+const char* toString(BarColour b) {
+  static const char* k[] = {"own", "partner", "grey"};
+  return k[static_cast<int>(b)];
+}
 const char* toString(BandMode m) {
   static const char* k[] = {"full", "partial", "none"};
   return k[static_cast<int>(m)];
@@ -485,6 +573,7 @@ ObjectSet ObjectSet::load(const std::string& path) {
 ExperimentResult runExperiment(const ObjectSet& set, const ExperimentOptions& opt) {
   const auto t0 = Clock::now();
   if (opt.learn < 2 || opt.test < 1) throw std::invalid_argument("experiment: need at least 2 learning and 1 test frame");
+  if (opt.conditions.empty()) throw std::invalid_argument("experiment: no test condition");
   std::vector<int> objects = opt.objects;
   if (objects.empty())
     for (std::size_t i = 0; i < set.objects.size(); ++i) objects.push_back(static_cast<int>(i));
@@ -504,26 +593,33 @@ ExperimentResult runExperiment(const ObjectSet& set, const ExperimentOptions& op
   Runner runner(set, opt, objects);
   runner.run();
   r.learn_frames = static_cast<int>(objects.size()) * opt.learn;
-  r.test_frames = static_cast<int>(objects.size()) * opt.test;
+  r.test_frames = static_cast<int>(objects.size() * opt.test * opt.conditions.size());
+  r.conditions = opt.conditions;
+  r.condition_seconds = runner.condition_seconds_;
+  r.learn_seconds = runner.learn_seconds_;
 
   for (int i = 0; i <= 20; ++i) r.weight_candidates.push_back(i / 20.f);
   const int used = shapeIndex(opt.descriptor);
   r.database = buildDatabase(runner.learn_, r.labels, used, opt.descriptor);
   r.database.colour_weight = chooseColourWeight(r.database, opt.k, r.weight_candidates, r.loo_exclude, &r.weight_loo);
   const KnnClassifier knn(r.database, opt.k);
-  for (std::size_t o = 0; o < objects.size(); ++o)
-    for (int k = 0; k < opt.test; ++k) {
-      TestFrame tf = runner.tests_[o][k];
-      const ViewData& v = runner.test_[o][k];
-      if (v.ok) {
-        for (int c = 0; c < kCases; ++c) {
-          tf.predicted[c] = knn.classify(testView(v, used, c)).label;
-          tf.predicted_colour[c] = knn.classify(testView(v, used, c), 1.f).label;
+  // Tests ordered by condition, then object, then frame.
+  r.min_yaw_gap_deg = 1e9f;
+  for (int ci = 0; ci < static_cast<int>(opt.conditions.size()); ++ci)
+    for (std::size_t o = 0; o < objects.size(); ++o)
+      for (int k = ci * opt.test; k < (ci + 1) * opt.test; ++k) {
+        TestFrame tf = runner.tests_[o][k];
+        r.min_yaw_gap_deg = std::min(r.min_yaw_gap_deg, learnYawGap(tf.yaw_deg, opt.learn));
+        const ViewData& v = runner.test_[o][k];
+        if (v.ok) {
+          for (int c = 0; c < kCases; ++c) {
+            tf.predicted[c] = knn.classify(testView(v, used, c)).label;
+            tf.predicted_colour[c] = knn.classify(testView(v, used, c), 1.f).label;
+          }
+          tf.predicted_shape = knn.classify(testView(v, used, kCompensation), 0.f).label;
         }
-        tf.predicted_shape = knn.classify(testView(v, used, kCompensation), 0.f).label;
+        r.tests.push_back(tf);
       }
-      r.tests.push_back(tf);
-    }
 
   if (opt.compare_descriptors) {
     for (int d = 0; d < kShapeKinds; ++d) {
@@ -542,7 +638,7 @@ ExperimentResult runExperiment(const ObjectSet& set, const ExperimentOptions& op
       int nms = 0;
       for (std::size_t o = 0; o < objects.size(); ++o) {
         for (const ViewData& v : runner.learn_[o]) ms += v.ms[d], nms += v.ok;
-        for (int k = 0; k < opt.test; ++k) {
+        for (int k = 0; k < opt.test; ++k) {  // the first condition's test frames
           const ViewData& v = runner.test_[o][k];
           ++n;
           if (!v.ok) continue;
@@ -559,6 +655,15 @@ ExperimentResult runExperiment(const ObjectSet& set, const ExperimentOptions& op
   }
   r.seconds = since(t0);
   return r;
+}
+
+ExperimentResult subset(const ExperimentResult& r, const std::function<bool(const TestFrame&)>& keep) {
+  ExperimentResult s = r;
+  s.tests.clear();
+  for (const auto& t : r.tests)
+    if (keep(t)) s.tests.push_back(t);
+  s.test_frames = static_cast<int>(s.tests.size());
+  return s;
 }
 
 // ---- statistics

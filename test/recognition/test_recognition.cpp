@@ -350,6 +350,7 @@ TEST(Experiment, ReducedRunKeepsTheOrdering) {
   opt.threads = 2;
   for (std::size_t i = 0; i < set.objects.size(); ++i)
     if (set.objects[i].pair < 2) opt.objects.push_back(static_cast<int>(i));  // 2 pairs, 4 objects
+  opt.conditions = {OccluderCondition::kLabel};
   const ExperimentResult r = runExperiment(set, opt);
   ASSERT_EQ(r.tests.size(), 32u);
   const CaseStats s1 = caseStats(r, predictions(r, kNoDetection)), s2 = caseStats(r, predictions(r, kDetection)),
@@ -368,4 +369,62 @@ TEST(Experiment, ReducedRunKeepsTheOrdering) {
     }
   }
   EXPECT_GE(occluded, 0.9 * r.tests.size());
+}
+
+TEST(Experiment, ConditionsShareThePosesAndSplitByBarColour) {
+  const ObjectSet set = ObjectSet::load(kObjects);
+  ExperimentOptions opt;
+  opt.learn = 8;
+  opt.test = 8;
+  opt.threads = 2;
+  for (std::size_t i = 0; i < set.objects.size(); ++i)
+    if (set.objects[i].pair == 0) opt.objects.push_back(static_cast<int>(i));
+  opt.conditions = {OccluderCondition::kLabel, OccluderCondition::kGrey};
+  const ExperimentResult r = runExperiment(set, opt);
+  ASSERT_EQ(r.tests.size(), 32u);
+  ASSERT_EQ(r.condition_seconds.size(), 2u);
+  int own = 0, partner = 0, grey = 0;
+  for (std::size_t i = 0; i < 16; ++i) {
+    const TestFrame &a = r.tests[i], &g = r.tests[16 + i];
+    EXPECT_EQ(a.condition, OccluderCondition::kLabel);
+    EXPECT_EQ(g.condition, OccluderCondition::kGrey);
+    EXPECT_EQ(g.bar, BarColour::kGrey);
+    EXPECT_EQ(a.object, g.object);
+    EXPECT_EQ(a.frame, g.frame);
+    EXPECT_FLOAT_EQ(a.yaw_deg, g.yaw_deg);  // same pose and bar placement in both conditions
+    EXPECT_FLOAT_EQ(a.occluder_z, g.occluder_z);
+    own += a.bar == BarColour::kOwn, partner += a.bar == BarColour::kPartner;
+  }
+  for (const auto& t : r.tests) grey += t.bar == BarColour::kGrey;
+  EXPECT_EQ(own, 8);  // frames 0–3 and 4–7 alternate the colour; each member owns one of them
+  EXPECT_EQ(partner, 8);
+  EXPECT_EQ(grey, 16);
+  const ExperimentResult s = subset(r, [](const TestFrame& t) { return t.bar == BarColour::kOwn; });
+  EXPECT_EQ(s.tests.size(), 8u);
+  EXPECT_EQ(caseStats(s, predictions(s, kNoDetection)).n, 8);
+  // Every test yaw keeps the minimum gap from the learning yaws (capped at half a step: 120° / 7 / 2).
+  EXPECT_GE(r.min_yaw_gap_deg, std::min(opt.min_yaw_gap_deg, 60.f / 7.f) - 1e-3f);
+  EXPECT_THROW(parseOccluderCondition("wood"), std::invalid_argument);
+}
+
+TEST(Experiment, HideBothBlocksTheBandFromBothCcds) {
+  const ObjectSet set = ObjectSet::load(kObjects);
+  ExperimentOptions opt;
+  opt.learn = 8;
+  opt.test = 6;
+  opt.threads = 2;
+  opt.objects = {0};
+  opt.conditions = {OccluderCondition::kGrey};
+  opt.hide = Hide::kMixed;
+  const ExperimentResult r = runExperiment(set, opt);
+  ASSERT_EQ(r.tests.size(), 6u);
+  for (const auto& t : r.tests) {
+    EXPECT_EQ(static_cast<int>(t.hide), t.frame % 3);  // left, right, both in turn
+    if (t.mode == BandMode::kNone) continue;
+    // The planned band lies on the label: hidden from the CCD(s) the placement names. (A single occluder
+    // also hides a band on its far side from the other CCD, so the other count is not checked.)
+    if (t.hide != Hide::kRight) EXPECT_GT(t.left_occluded_points, 0) << "frame " << t.frame;
+    if (t.hide != Hide::kLeft) EXPECT_GT(t.right_occluded_points, 0) << "frame " << t.frame;
+  }
+  EXPECT_THROW(parseHide("up"), std::invalid_argument);
 }

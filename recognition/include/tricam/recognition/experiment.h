@@ -39,6 +39,31 @@ constexpr int kCases = 3;
 const char* caseKey(int c);    ///< "no_detection", "detection", "compensation"
 const char* caseLabel(int c);  ///< "(1) not detected", …
 
+/** \brief What stands in front of the object in a test condition. Every condition renders the same test
+ * poses and the same bar placements; only the occluder's colour differs.
+ * - kLabel: the bar takes one of the pair's two label colours, alternating every 4 frames, so half the
+ *   frames have a bar in the object's own label colour (a missed occlusion paints the right label) and half
+ *   in the partner's (a missed occlusion paints a plausible wrong label).
+ * - kGrey: the set file's occluder colour (grey): a missed occlusion paints no label colour at all. */
+enum class OccluderCondition { kLabel = 0, kGrey = 1 };
+const char* toString(OccluderCondition c);  ///< "label", "grey"
+/// Parses "label" or "grey"; throws std::invalid_argument naming the accepted values.
+OccluderCondition parseOccluderCondition(const std::string& s);
+
+/** \brief Which colour camera the occluder hides the planned band from. kLeft: one occluder left of the band
+ * hides it from the left CCD, the right CCD sees it (compensation can recover it). kRight: one occluder right
+ * of the band hides it from the right CCD; the left (primary) CCD still colours it. kBoth: one occluder on
+ * each side, the band between them seen by the ToF camera only, so nothing can compensate. kMixed (an
+ * option only): left, right, both in turn, frame by frame. */
+enum class Hide { kLeft = 0, kRight = 1, kBoth = 2, kMixed = 3 };
+const char* toString(Hide h);  ///< "left", "right", "both", "mixed"
+/// Parses left|right|both|mixed; throws std::invalid_argument naming the accepted values.
+Hide parseHide(const std::string& s);
+
+/// The occluder's colour in one test frame.
+enum class BarColour { kOwn = 0, kPartner = 1, kGrey = 2 };
+const char* toString(BarColour b);  ///< "own", "partner", "grey"
+
 struct ExperimentOptions {
   int learn = 50;   ///< learning frames per object (unoccluded, yaw −60° … 60°)
   int test = 40;    ///< test frames per object (occluded, yaw between the learning yaws)
@@ -49,10 +74,12 @@ struct ExperimentOptions {
   ShapeDescriptor descriptor = ShapeDescriptor::kCVFH;
   std::vector<int> objects;           ///< subset of the set (indices), empty = all
   bool compare_descriptors = false;   ///< also compute VFH, CVFH, OUR-CVFH and ESF on every view
-  /// true: the occluder takes one of the pair's two label colours (alternating every 4 frames), so that a
-  /// missed occlusion paints a plausible wrong label; false: the set file's occluder colour (grey) — a
-  /// sensitivity check, not the paper's set-up.
-  bool label_coloured_occluder = true;
+  /// The test conditions, each with `test` frames per object on the same poses (see OccluderCondition).
+  std::vector<OccluderCondition> conditions{OccluderCondition::kLabel, OccluderCondition::kGrey};
+  /// Every test yaw is at least this far from every learning yaw (capped at half a learning step, where the
+  /// test yaw sits at the midpoint between two learning yaws).
+  float min_yaw_gap_deg = 1.2f;
+  Hide hide = Hide::kLeft;  ///< which CCD the occluder hides the band from
   SegmentationParams segmentation;
   ShapeParams shape;
   std::function<void(int done, int total)> progress;  ///< called after every frame set (any thread, serialised)
@@ -68,11 +95,15 @@ const char* toString(BandMode m);
 
 struct TestFrame {
   int object = -1, frame = -1;
+  OccluderCondition condition = OccluderCondition::kLabel;
+  BarColour bar = BarColour::kGrey;
+  Hide hide = Hide::kLeft;  ///< left, right or both in this frame (never kMixed)
   float yaw_deg = 0, occluder_z = 0;
   BandMode mode = BandMode::kNone;
   float planned_patch_hidden = 0;  ///< planned fraction of the patch's width inside the band hidden from the left CCD
   int target_points = 0;           ///< ToF points on the object (ground truth)
   int left_occluded_points = 0;    ///< of those, hidden from the left CCD (ground truth)
+  int right_occluded_points = 0;   ///< of those, hidden from the right CCD (ground truth)
   int segmented_points = 0;
   std::array<int, kCases> predicted{{-1, -1, -1}};
   int predicted_shape = -1;                          ///< shape-only baseline (same in every case)
@@ -87,7 +118,7 @@ struct DescriptorScore {
   double learn_loo_pair_shape = 0;   ///< leave-one-out pair accuracy on the learning views, shape only
   double learn_loo_combined = 0;     ///< leave-one-out object accuracy, combined with the weight it chooses
   float colour_weight = 0;
-  double test_pair_shape = 0;    ///< pair accuracy on the test views, shape only
+  double test_pair_shape = 0;    ///< pair accuracy on the test views (first condition), shape only
   std::array<double, kCases> test_accuracy{{0, 0, 0}};
 };
 
@@ -101,9 +132,18 @@ struct ExperimentResult {
   int loo_exclude = 2;             ///< neighbouring views of the same object left out with the held-out one
   std::vector<TestFrame> tests;
   std::vector<DescriptorScore> comparison;
-  int learn_frames = 0, test_frames = 0;
+  int learn_frames = 0, test_frames = 0;  ///< test_frames: over all conditions
+  std::vector<OccluderCondition> conditions;
+  /// Thread-seconds spent rendering, fusing and describing the test frames of each condition (same order as
+  /// `conditions`); the learning frames are shared by all conditions and counted in `learn_seconds`.
+  std::vector<double> condition_seconds;
+  double learn_seconds = 0;
+  float min_yaw_gap_deg = 0;  ///< the smallest distance of any test yaw from any learning yaw (measured)
   double seconds = 0;  ///< wall time of runExperiment (rendering included)
 };
+
+/// A copy of `r` with only the test frames for which `keep` is true (statistics of one half or condition).
+ExperimentResult subset(const ExperimentResult& r, const std::function<bool(const TestFrame&)>& keep);
 
 /** \brief Runs the experiment: renders every learning and test frame set once, segments and describes
  * each view, builds the database (scales and colour weight from the learning views only: leave-one-out,

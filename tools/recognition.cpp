@@ -20,7 +20,7 @@ namespace {
 const char* kUsage =
     "usage: tricam-recognition [--json] [--out DIR] [--threads T] [--learn N] [--test M] [--objects FILE]\n"
     "                          [--descriptor cvfh|vfh|ourcvfh|esf] [--k K] [--pairs P] [--compare-descriptors]\n"
-    "                          [--save-db FILE] [--dump DIR] [--occluder label,grey]\n"
+    "                          [--save-db FILE] [--dump DIR] [--occluder label,grey,household]\n"
     "                          [--hide left|right|both|mixed]\n"
     "       tricam-recognition --db FILE --classify CLOUD.pcd [--json]\n"
     "  Runs the recognition experiment on the virtual rig: N learning frames per object (unoccluded, default\n"
@@ -30,7 +30,8 @@ const char* kUsage =
     "  (recognition.png) and the per-frame table (frames.csv); --dump DIR the first test frames as PNGs.\n"
     "  --occluder: the test conditions, a comma-separated list (default label,grey): label = a bar in one of\n"
     "  the pair's label colours (own and partner alternating every 4 frames, reported by half), grey = a grey\n"
-    "  bar; every condition uses the same poses and bar placements. --hide: the CCD the occluder hides the\n"
+    "  bar, household = the object set's household occluders (household.NAME) in turn; every condition uses\n"
+    "  the same object poses and planned bands. --hide: the CCD the occluder hides the\n"
     "  band from (default left; both = one occluder each side, the band seen by the ToF camera only; mixed =\n"
     "  left, right, both in turn, reported per placement).\n"
     "  With --json one JSON object goes to stdout.\n"
@@ -153,9 +154,11 @@ struct Row {
 
 /// The design of a condition in words (the label of its one-number summary).
 std::string design(tricam::recognition::OccluderCondition c) {
-  return c == tricam::recognition::OccluderCondition::kLabel
-             ? "bar in a label colour of the pair, own and partner alternating every 4 frames"
-             : "grey bar";
+  using tricam::recognition::OccluderCondition;
+  return c == OccluderCondition::kLabel ? "bar in a label colour of the pair, own and partner alternating every 4 frames"
+         : c == OccluderCondition::kGrey
+             ? "grey bar"
+             : "household occluders (mug, bottle, box, blob, chair leg in turn; photo textures) at 0.45-0.70 m";
 }
 
 /// The rows: per condition (label: own-colour half, partner-colour half, both; grey), and per placement
@@ -180,8 +183,10 @@ std::vector<Row> headlineRows(const tricam::recognition::ExperimentResult& r) {
             [](const TestFrame& t) { return t.bar == BarColour::kPartner; });
         add("label_summary", "summary: both halves together",
             [](const TestFrame& t) { return t.condition == OccluderCondition::kLabel; });
-      } else {
+      } else if (c == OccluderCondition::kGrey) {
         add("grey", "grey bar", [](const TestFrame& t) { return t.bar == BarColour::kGrey; });
+      } else {
+        add("household", "household occluder", [](const TestFrame& t) { return t.bar == BarColour::kHousehold; });
       }
     }
   }
@@ -304,12 +309,12 @@ void writeOutputs(const std::string& dir, const tricam::recognition::ExperimentR
   const std::string csv = dir + "/frames.csv";
   FILE* f = std::fopen(csv.c_str(), "w");
   if (!f) throw std::runtime_error(csv + ": cannot write");
-  std::fprintf(f, "condition,bar,hide,object,frame,yaw_deg,occluder_z,band,planned_label_hidden,target_points,left_occluded,right_occluded,"
+  std::fprintf(f, "condition,bar,occluder,hide,object,frame,yaw_deg,occluder_z,band,planned_label_hidden,target_points,left_occluded,right_occluded,"
                   "segmented,"
                   "pred_no_detection,pred_detection,pred_compensation,pred_shape\n");
   for (const auto& t : r.tests)
-    std::fprintf(f, "%s,%s,%s,%s,%d,%.2f,%.3f,%s,%.2f,%d,%d,%d,%d,%s,%s,%s,%s\n", toString(t.condition), toString(t.bar),
-                 toString(t.hide),
+    std::fprintf(f, "%s,%s,%s,%s,%s,%d,%.2f,%.3f,%s,%.2f,%d,%d,%d,%d,%s,%s,%s,%s\n", toString(t.condition), toString(t.bar),
+                 t.occluder.c_str(), toString(t.hide),
                  r.labels[t.object].c_str(), t.frame, t.yaw_deg,
                  t.occluder_z, toString(t.mode), t.planned_patch_hidden, t.target_points, t.left_occluded_points,
                  t.right_occluded_points,

@@ -37,6 +37,54 @@ objects:
       material:
          color: [ 0.5, 0.5, 0.5 ]
          nir: 0.6
+   # Household occluders (--occluder household): simple primitives textured with the photo textures, placed
+   # per frame by the experiment (position and height here are ignored; the rotation is kept).
+   -
+      name: household.mug
+      type: cylinder
+      radius: 0.04
+      height: 0.10
+      position: [ 0., 0., 0.5 ]
+      rotation_deg: [ -90, 0, 0 ]
+      material:
+         texture: ../textures/happyfish.jpg
+         nir: 0.6
+   -
+      name: household.bottle
+      type: cylinder
+      radius: 0.035
+      height: 0.25
+      position: [ 0., 0., 0.5 ]
+      rotation_deg: [ -90, 0, 0 ]
+      material:
+         texture: ../textures/starry_night.jpg
+         nir: 0.55
+   -
+      name: household.box
+      type: box
+      size: [ 0.10, 0.16, 0.06 ]
+      position: [ 0., 0., 0.5 ]
+      material:
+         texture: ../textures/fruits.jpg
+         nir: 0.6
+   -
+      name: household.blob
+      type: sphere
+      radius: 0.045
+      position: [ 0., 0., 0.5 ]
+      material:
+         texture: ../textures/baboon.jpg
+         nir: 0.65
+   -
+      name: household.chair_leg
+      type: cylinder
+      radius: 0.018
+      height: 0.60
+      position: [ 0., 0., 0.5 ]
+      rotation_deg: [ -90, 0, 0 ]
+      material:
+         texture: ../textures/building.jpg
+         nir: 0.5
    -
       name: cereal_a
       type: box

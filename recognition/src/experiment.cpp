@@ -29,7 +29,7 @@ constexpr int kShapeKinds = 4;
 /// CCD) and the one right of it (hiding it from the right CCD); then the object's parts.
 int occluderIndex(int colour, int side) { return 1 + 2 * colour + side; }
 constexpr int kGreyColour = 2;
-constexpr int kFirstTestPart = 7;
+constexpr int kFirstHousehold = 7;  ///< then each household occluder twice (left, right of the band), then the parts
 const ShapeDescriptor kAllDescriptors[kShapeKinds] = {ShapeDescriptor::kVFH, ShapeDescriptor::kCVFH,
                                                       ShapeDescriptor::kOURCVFH, ShapeDescriptor::kESF};
 
@@ -74,7 +74,8 @@ void patchSamples(const sim::SceneObject& part, std::vector<Eigen::Vector3f>& pt
 
 /// Horizontal extent of the visible part of the patch as seen from the ToF camera, as x/z (tangent of the
 /// azimuth), and its mean depth. False if no sample faces the camera.
-bool patchExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a_min, float& a_max, float& z_mean) {
+bool patchExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a_min, float& a_max, float& z_mean,
+                 float* y_mean = nullptr) {
   std::vector<Eigen::Vector3f> pts, nrm;
   patchSamples(o.parts[0], pts, nrm);
   const Eigen::Isometry3f pose = motion * o.parts[0].shape.pose;
@@ -86,10 +87,12 @@ bool patchExtent(const ObjectSpec& o, const Eigen::Isometry3f& motion, float& a_
     const float a = p.x() / p.z();
     a_min = std::min(a_min, a), a_max = std::max(a_max, a);
     z_mean += p.z();
+    if (y_mean) *y_mean += p.y() / p.z();
     ++n;
   }
   if (n == 0) return false;
   z_mean /= n;
+  if (y_mean) *y_mean /= n;  // the mean elevation y/z
   return true;
 }
 
@@ -128,6 +131,15 @@ float learnYawGap(float yaw, int n) {
   return gap;
 }
 
+/// Horizontal extent and depth of an upright occluder (a box, or a cylinder standing on its axis, or a sphere).
+void occluderSize(const sim::SceneObject& occ, float& width, float& depth) {
+  if (occ.shape.type == sim::ShapeType::kBox) {
+    width = occ.shape.size.x(), depth = occ.shape.size.z();
+  } else {
+    width = depth = 2.f * occ.shape.size.x();
+  }
+}
+
 struct TestPlan {
   Eigen::Isometry3f motion;
   Eigen::Isometry3f occluder[2];  ///< left of the band (hides it from the left CCD), right of it (from the right)
@@ -146,8 +158,12 @@ struct TestPlan {
  * beside the label (kNone: the bar just right of the label, or the band ending just left of it, whichever
  * side has more of the object; with a right-hand bar on the left side, the bar just left of the label and
  * the band beyond it). The occluder's colour alternates every 4 frames between the pair's two label colours. */
-TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, int m, int n_learn, int salt,
-                  float min_gap, Hide hide) {
+/// occ: the occluder left of the band and the one right of it (the same object for the bar). household:
+/// depth 0.45–0.70 m and the occluder centred on the label's elevation; otherwise the bar at 0.50–0.59 m at
+/// the set file's height.
+TestPlan planTest(const ObjectSpec& o, const sim::SceneObject* const occ[2], int k, int m, int n_learn, int salt,
+                  float min_gap, Hide hide, bool household) {
+  const sim::SceneObject& occluder = *occ[0];
   TestPlan t;
   t.hide = hide == Hide::kMixed ? static_cast<Hide>(k % 3) : hide;
   t.used[0] = t.hide != Hide::kRight;
@@ -155,14 +171,19 @@ TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, 
   t.yaw = testYaw(k, m, n_learn, min_gap);
   const Eigen::Vector3f shift(0.035f * std::sin(1.7f * k + salt), 0.f, 0.04f * std::cos(1.3f * k + 0.5f * salt));
   t.motion = objectMotion(o, t.yaw, shift);
-  t.z_o = 0.50f + 0.01f * static_cast<float>((7 * k + salt) % 10);
+  t.z_o = household ? 0.45f + 0.025f * static_cast<float>((7 * k + salt) % 11)
+                    : 0.50f + 0.01f * static_cast<float>((7 * k + salt) % 10);
   static const BandMode kModes[4] = {BandMode::kFull, BandMode::kFull, BandMode::kPartial, BandMode::kNone};
   t.mode = kModes[k % 4];
   t.colour = (k / 4) % 2;
-  float a_min, a_max, z;
-  if (!patchExtent(o, t.motion, a_min, a_max, z)) a_min = a_max = 0, z = 1.f;
-  const float w = kBaselineLeft * (1.f / t.z_o - 1.f / z);
-  const float width = occluder.shape.size.x();
+  float a_min, a_max, z, elevation = 0;
+  if (!patchExtent(o, t.motion, a_min, a_max, z, &elevation)) a_min = a_max = 0, z = 1.f;
+  float widths[2], depths[2];
+  for (int side = 0; side < 2; ++side) occluderSize(*occ[side], widths[side], depths[side]);
+  // A round occluder's silhouette edge lies at its centre's depth, a box's at its front face.
+  const float z_edge = t.z_o + (occluder.shape.type == sim::ShapeType::kBox ? 0.f : 0.5f * depths[0]);
+  const float w = kBaselineLeft * (1.f / z_edge - 1.f / z);
+  const float width = widths[0];
   float a_e;
   switch (t.mode) {
     case BandMode::kFull: a_e = a_min - 0.5f * std::max(0.f, w - (a_max - a_min)) - 0.002f; break;
@@ -181,12 +202,13 @@ TestPlan planTest(const ObjectSpec& o, const sim::SceneObject& occluder, int k, 
   }
   const float span = std::max(1e-6f, a_max - a_min);
   t.planned = std::clamp((std::min(a_max, a_e + w) - std::max(a_min, a_e)) / span, 0.f, 1.f);
-  const Eigen::Vector3f base = occluder.shape.pose.translation();
-  const float centre_x[2] = {a_e * t.z_o - 0.5f * width, (a_e + w) * t.z_o + 0.5f * width};
+  const float centre_x[2] = {a_e * z_edge - 0.5f * width, (a_e + w) * z_edge + 0.5f * widths[1]};
   for (int side = 0; side < 2; ++side) {
+    const float zc = t.z_o + 0.5f * depths[side];
+    const float y = household ? elevation * zc : occ[side]->shape.pose.translation().y();
     t.occluder[side] = Eigen::Isometry3f::Identity();
-    t.occluder[side].translate(Eigen::Vector3f(centre_x[side], base.y(), t.z_o + 0.5f * occluder.shape.size.z()));
-    t.occluder[side].rotate(occluder.shape.pose.linear());
+    t.occluder[side].translate(Eigen::Vector3f(centre_x[side], y, zc));
+    t.occluder[side].rotate(occ[side]->shape.pose.linear());
   }
   return t;
 }
@@ -243,6 +265,9 @@ class Runner {
  public:
   Runner(const ObjectSet& set, const ExperimentOptions& opt, const std::vector<int>& objects)
       : set_(set), opt_(opt), objects_(objects) {
+    const bool household =
+        std::find(opt.conditions.begin(), opt.conditions.end(), OccluderCondition::kHousehold) != opt.conditions.end();
+    first_part_ = kFirstHousehold + (household ? 2 * static_cast<int>(set.household.size()) : 0);
     learn_.resize(objects.size(), std::vector<ViewData>(opt.learn));
     const std::size_t nt = opt.test * opt.conditions.size();
     test_.assign(objects.size(), std::vector<ViewData>(nt));
@@ -290,6 +315,12 @@ class Runner {
             occ.material.color = labelOfMember(o, c);
             occ.material.texture = cv::Mat();
           }
+          s.objects.push_back(occ);
+        }
+      for (int h = 0; kFirstHousehold + 2 * h < first_part_; ++h)
+        for (int side = 0; side < 2; ++side) {
+          sim::SceneObject occ = set_.household[h];
+          occ.name += side == 0 ? ".left" : ".right";
           s.objects.push_back(occ);
         }
     } else {
@@ -359,19 +390,35 @@ class Runner {
     sim::Scene s = sceneFor(o, opt_.test * nc, true);
     std::vector<TestPlan> plans;
     const Eigen::Isometry3f parked = Eigen::Isometry3f(Eigen::Translation3f(0.f, 10.f, -5.f));
-    for (int k = 0; k < opt_.test; ++k)
-      plans.push_back(
-          planTest(o, set_.occluder, k, opt_.test, opt_.learn, objects_[oi], opt_.min_yaw_gap_deg, opt_.hide));
+    std::vector<TestPlan> house_plans;
+    std::vector<std::array<int, 2>> house_kinds;  // which household occluder left and right of the band
+    const sim::SceneObject* const bar[2] = {&set_.occluder, &set_.occluder};
+    const int nh = static_cast<int>(set_.household.size());
+    for (int k = 0; k < opt_.test; ++k) {
+      plans.push_back(planTest(o, bar, k, opt_.test, opt_.learn, objects_[oi], opt_.min_yaw_gap_deg, opt_.hide, false));
+      if (first_part_ > kFirstHousehold) {  // the occluders in turn, shifted per object; the right one 2 further on
+        const std::array<int, 2> kinds{{(k + objects_[oi]) % nh, (k + objects_[oi] + 2) % nh}};
+        const sim::SceneObject* const occ[2] = {&set_.household[kinds[0]], &set_.household[kinds[1]]};
+        house_kinds.push_back(kinds);
+        house_plans.push_back(
+            planTest(o, occ, k, opt_.test, opt_.learn, objects_[oi], opt_.min_yaw_gap_deg, opt_.hide, true));
+      }
+    }
     for (int ci = 0; ci < nc; ++ci)
       for (int k = 0; k < opt_.test; ++k) {
-        const TestPlan& t = plans[k];
+        const bool house = opt_.conditions[ci] == OccluderCondition::kHousehold;
+        const TestPlan& t = house ? house_plans[k] : plans[k];
         const int f = ci * opt_.test + k;
-        const int colour = opt_.conditions[ci] == OccluderCondition::kLabel ? t.colour : kGreyColour;
+        const int colour = house ? -1 : opt_.conditions[ci] == OccluderCondition::kLabel ? t.colour : kGreyColour;
         for (int c = 0; c < 3; ++c)
           for (int side = 0; side < 2; ++side)
             keyframe(s.objects[occluderIndex(c, side)], f, c == colour && t.used[side] ? t.occluder[side] : parked);
+        for (int h = 0; kFirstHousehold + 2 * h < first_part_; ++h)
+          for (int side = 0; side < 2; ++side)
+            keyframe(s.objects[kFirstHousehold + 2 * h + side], f,
+                     house && t.used[side] && house_kinds[k][side] == h ? t.occluder[side] : parked);
         for (std::size_t p = 0; p < o.parts.size(); ++p)
-          keyframe(s.objects[kFirstTestPart + p], f, t.motion * o.parts[p].shape.pose);
+          keyframe(s.objects[first_part_ + p], f, t.motion * o.parts[p].shape.pose);
       }
     sim::VirtualRig rig(s, 1);
     std::vector<Fuser> fusers;
@@ -401,16 +448,26 @@ class Runner {
       tf.object = oi;
       tf.frame = k;
       tf.condition = opt_.conditions[ci];
-      tf.bar = tf.condition == OccluderCondition::kGrey ? BarColour::kGrey
-               : plans[k].colour == member             ? BarColour::kOwn
-                                                       : BarColour::kPartner;
-      tf.yaw_deg = plans[k].yaw;
-      tf.occluder_z = plans[k].z_o;
-      tf.mode = plans[k].mode;
-      tf.hide = plans[k].hide;
-      tf.planned_patch_hidden = plans[k].planned;
+      const bool house = tf.condition == OccluderCondition::kHousehold;
+      const TestPlan& plan = house ? house_plans[k] : plans[k];
+      tf.bar = house                                     ? BarColour::kHousehold
+               : tf.condition == OccluderCondition::kGrey ? BarColour::kGrey
+               : plan.colour == member                    ? BarColour::kOwn
+                                                          : BarColour::kPartner;
+      tf.occluder = "bar";
+      if (house) {
+        auto name = [&](int side) { return set_.household[house_kinds[k][side]].name.substr(10); };
+        tf.occluder = plan.hide == Hide::kLeft    ? name(0)
+                      : plan.hide == Hide::kRight ? name(1)
+                                                  : name(0) + "+" + name(1);
+      }
+      tf.yaw_deg = plan.yaw;
+      tf.occluder_z = plan.z_o;
+      tf.mode = plan.mode;
+      tf.hide = plan.hide;
+      tf.planned_patch_hidden = plan.planned;
       for (std::size_t i = 0; i < truth.tof.object.size(); ++i)
-        if (truth.tof.object[i] >= kFirstTestPart) {
+        if (truth.tof.object[i] >= first_part_) {
           ++tf.target_points;
           tf.left_occluded_points += truth.status[0][i] == kOccluded;
           tf.right_occluded_points += truth.status[1][i] == kOccluded;
@@ -455,6 +512,7 @@ class Runner {
   std::vector<int> objects_;
   std::mutex mutex_;
   int done_ = 0, total_ = 0;
+  int first_part_ = kFirstHousehold;  ///< scene index of the object's first part in a test scene
 };
 
 Database buildDatabase(const std::vector<std::vector<ViewData>>& learn, const std::vector<std::string>& labels,
@@ -494,13 +552,13 @@ const char* caseLabel(int c) {
   return k[c];
 }
 const char* toString(OccluderCondition c) {
-  static const char* k[] = {"label", "grey"};
+  static const char* k[] = {"label", "grey", "household"};
   return k[static_cast<int>(c)];
 }
 OccluderCondition parseOccluderCondition(const std::string& s) {
-  for (int i = 0; i < 2; ++i)
+  for (int i = 0; i < 3; ++i)
     if (s == toString(static_cast<OccluderCondition>(i))) return static_cast<OccluderCondition>(i);
-  throw std::invalid_argument("expected label or grey, got '" + s + "'");
+  throw std::invalid_argument("expected label, grey or household, got '" + s + "'");
 }
 const char* toString(Hide h) {
   static const char* k[] = {"left", "right", "both", "mixed"};
@@ -512,7 +570,7 @@ Hide parseHide(const std::string& s) {
   throw std::invalid_argument("expected left, right, both or mixed, got '" + s + "'");
 }
 const char* toString(BarColour b) {
-  static const char* k[] = {"own", "partner", "grey"};
+  static const char* k[] = {"own", "partner", "grey", "household"};
   return k[static_cast<int>(b)];
 }
 const char* toString(BandMode m) {
@@ -531,6 +589,13 @@ ObjectSet ObjectSet::load(const std::string& path) {
     }
     if (obj.name == "occluder") {
       set.occluder = obj, occluder = true;
+      continue;
+    }
+    if (obj.name.rfind("household.", 0) == 0) {
+      if (obj.shape.type != sim::ShapeType::kBox && obj.shape.type != sim::ShapeType::kCylinder &&
+          obj.shape.type != sim::ShapeType::kSphere)
+        throw sim::SceneError(path + ": household occluder '" + obj.name + "' must be a box, a cylinder or a sphere");
+      set.household.push_back(obj);
       continue;
     }
     const std::string group = obj.name.substr(0, obj.name.find('.'));
@@ -574,6 +639,9 @@ ExperimentResult runExperiment(const ObjectSet& set, const ExperimentOptions& op
   const auto t0 = Clock::now();
   if (opt.learn < 2 || opt.test < 1) throw std::invalid_argument("experiment: need at least 2 learning and 1 test frame");
   if (opt.conditions.empty()) throw std::invalid_argument("experiment: no test condition");
+  if (set.household.empty() &&
+      std::find(opt.conditions.begin(), opt.conditions.end(), OccluderCondition::kHousehold) != opt.conditions.end())
+    throw std::invalid_argument("experiment: the object set names no household occluders (household.NAME)");
   std::vector<int> objects = opt.objects;
   if (objects.empty())
     for (std::size_t i = 0; i < set.objects.size(); ++i) objects.push_back(static_cast<int>(i));

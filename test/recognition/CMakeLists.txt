@@ -17,7 +17,7 @@ add_test(NAME cli.recognition.table
 set_tests_properties(cli.recognition.table PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION
   "minimum yaw gap between a test view and any learning view: [0-9.]+ deg.*grey bar +\\| +8 \\|.*own label colour +\\| +4 \\|.*partner's label colour +\\| +4 \\|")
 add_test(NAME cli.recognition.bad_occluder COMMAND sh -c "${_rec} --occluder wood 2>&1; echo rc=$?")
-set_tests_properties(cli.recognition.bad_occluder PROPERTIES PASS_REGULAR_EXPRESSION "--occluder: expected label or grey, got 'wood'.*rc=2")
+set_tests_properties(cli.recognition.bad_occluder PROPERTIES PASS_REGULAR_EXPRESSION "--occluder: expected label, grey or household, got 'wood'.*rc=2")
 add_test(NAME cli.recognition.bad_learn COMMAND sh -c "${_rec} --learn 0 2>&1; echo rc=$?")
 set_tests_properties(cli.recognition.bad_learn PROPERTIES PASS_REGULAR_EXPRESSION "--learn must be at least 2.*rc=2")
 add_test(NAME cli.recognition.bad_option COMMAND sh -c "${_rec} --frobnicate 2>&1; echo rc=$?")
@@ -39,3 +39,8 @@ set_tests_properties(cli.recognition.hide_mixed PROPERTIES TIMEOUT 120 PASS_REGU
   "\"hide\":\"mixed\".*\"row\":\"left.grey\",[^{]*\"hide\":\"left\",\"frames\":4,.*\"row\":\"right.grey\",[^{]*\"hide\":\"right\",\"frames\":4,.*\"row\":\"both.grey\",[^{]*\"hide\":\"both\",\"frames\":4,")
 add_test(NAME cli.recognition.bad_hide COMMAND sh -c "${_rec} --hide up 2>&1; echo rc=$?")
 set_tests_properties(cli.recognition.bad_hide PROPERTIES PASS_REGULAR_EXPRESSION "--hide: expected left, right, both or mixed, got 'up'.*rc=2")
+# Household occluders, left / right / both in turn (2 objects × 6 frames: 4 per placement).
+add_test(NAME cli.recognition.household
+         COMMAND ${_rec} --json --pairs 1 --learn 8 --test 6 --occluder household --hide mixed)
+set_tests_properties(cli.recognition.household PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION
+  "\"summary\":\\{\"condition\":\"household\",.*\"row\":\"left.household\",[^{]*\"frames\":4,.*\"row\":\"right.household\",[^{]*\"frames\":4,.*\"row\":\"both.household\",[^{]*\"frames\":4,")

@@ -338,6 +338,7 @@ TEST(ObjectSet, LoadsTenObjectsInFivePairs) {
   const ObjectSet set = ObjectSet::load(kObjects);
   EXPECT_EQ(set.objects.size(), 10u);
   EXPECT_EQ(set.pairs.size(), 5u);
+  EXPECT_EQ(set.household.size(), 5u);  // mug, bottle, box, blob, chair leg
   for (const auto& o : set.objects) EXPECT_FALSE(o.parts.empty()) << o.name;
   EXPECT_THROW(ObjectSet::load("/nonexistent/objects.yaml"), sim::SceneError);
 }
@@ -427,4 +428,31 @@ TEST(Experiment, HideBothBlocksTheBandFromBothCcds) {
     if (t.hide != Hide::kLeft) EXPECT_GT(t.right_occluded_points, 0) << "frame " << t.frame;
   }
   EXPECT_THROW(parseHide("up"), std::invalid_argument);
+}
+
+TEST(Experiment, HouseholdOccludersHideTheBandFromTheNamedCcds) {
+  const ObjectSet set = ObjectSet::load(kObjects);
+  ExperimentOptions opt;
+  opt.learn = 8;
+  opt.test = 6;
+  opt.threads = 2;
+  opt.objects = {1};
+  opt.conditions = {OccluderCondition::kHousehold};
+  opt.hide = Hide::kMixed;
+  const ExperimentResult r = runExperiment(set, opt);
+  ASSERT_EQ(r.tests.size(), 6u);
+  for (const auto& t : r.tests) {
+    EXPECT_EQ(t.bar, BarColour::kHousehold);
+    EXPECT_GE(t.occluder_z, 0.45f);
+    EXPECT_LE(t.occluder_z, 0.70f);
+    EXPECT_EQ(t.occluder.find('+') != std::string::npos, t.hide == Hide::kBoth) << t.occluder;
+    EXPECT_GT(t.segmented_points, 0) << "frame " << t.frame;
+    if (t.mode == BandMode::kNone) continue;
+    if (t.hide != Hide::kRight) EXPECT_GT(t.left_occluded_points, 0) << t.occluder << " frame " << t.frame;
+    if (t.hide != Hide::kLeft) EXPECT_GT(t.right_occluded_points, 0) << t.occluder << " frame " << t.frame;
+  }
+  ExperimentOptions none = opt;
+  ObjectSet bare = set;
+  bare.household.clear();
+  EXPECT_THROW(runExperiment(bare, none), std::invalid_argument);
 }

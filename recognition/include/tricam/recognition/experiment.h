@@ -22,12 +22,14 @@ struct ObjectSpec {
   Eigen::Vector3f label_rgb = Eigen::Vector3f::Zero();
 };
 
-/** \brief The object set: a scene file (data/objects/objects.yaml) with a `table`, an `occluder` and the
- * objects. Throws sim::SceneError naming the file for a missing table, occluder, label patch, or a pair
- * that does not have exactly two members. */
+/** \brief The object set: a scene file (data/objects/objects.yaml) with a `table`, an `occluder` (the bar),
+ * optional household occluders (objects named `household.NAME`, boxes, cylinders or spheres) and the
+ * objects. Throws sim::SceneError naming the file for a missing table, occluder, label patch, a household
+ * occluder of another shape, or a pair that does not have exactly two members. */
 struct ObjectSet {
   sim::Scene base;  ///< rig, light, sensor models, seed; objects cleared
   sim::SceneObject table, occluder;
+  std::vector<sim::SceneObject> household;  ///< in the file's order; used by OccluderCondition::kHousehold
   std::vector<ObjectSpec> objects;
   std::vector<std::string> pairs;
   static ObjectSet load(const std::string& path);
@@ -44,10 +46,12 @@ const char* caseLabel(int c);  ///< "(1) not detected", …
  * - kLabel: the bar takes one of the pair's two label colours, alternating every 4 frames, so half the
  *   frames have a bar in the object's own label colour (a missed occlusion paints the right label) and half
  *   in the partner's (a missed occlusion paints a plausible wrong label).
- * - kGrey: the set file's occluder colour (grey): a missed occlusion paints no label colour at all. */
-enum class OccluderCondition { kLabel = 0, kGrey = 1 };
-const char* toString(OccluderCondition c);  ///< "label", "grey"
-/// Parses "label" or "grey"; throws std::invalid_argument naming the accepted values.
+ * - kGrey: the set file's occluder colour (grey): a missed occlusion paints no label colour at all.
+ * - kHousehold: the set file's household occluders (textured with its photo textures) in turn, placed
+ *   0.45–0.70 m from the ToF camera at the label's height, hiding the planned band as the bar does. */
+enum class OccluderCondition { kLabel = 0, kGrey = 1, kHousehold = 2 };
+const char* toString(OccluderCondition c);  ///< "label", "grey", "household"
+/// Parses "label", "grey" or "household"; throws std::invalid_argument naming the accepted values.
 OccluderCondition parseOccluderCondition(const std::string& s);
 
 /** \brief Which colour camera the occluder hides the planned band from. kLeft: one occluder left of the band
@@ -61,8 +65,8 @@ const char* toString(Hide h);  ///< "left", "right", "both", "mixed"
 Hide parseHide(const std::string& s);
 
 /// The occluder's colour in one test frame.
-enum class BarColour { kOwn = 0, kPartner = 1, kGrey = 2 };
-const char* toString(BarColour b);  ///< "own", "partner", "grey"
+enum class BarColour { kOwn = 0, kPartner = 1, kGrey = 2, kHousehold = 3 };
+const char* toString(BarColour b);  ///< "own", "partner", "grey", "household"
 
 struct ExperimentOptions {
   int learn = 50;   ///< learning frames per object (unoccluded, yaw −60° … 60°)
@@ -99,6 +103,7 @@ struct TestFrame {
   BarColour bar = BarColour::kGrey;
   Hide hide = Hide::kLeft;  ///< left, right or both in this frame (never kMixed)
   float yaw_deg = 0, occluder_z = 0;
+  std::string occluder;  ///< the household occluder(s) in front ("mug", "mug+box"); "bar" otherwise
   BandMode mode = BandMode::kNone;
   float planned_patch_hidden = 0;  ///< planned fraction of the patch's width inside the band hidden from the left CCD
   int target_points = 0;           ///< ToF points on the object (ground truth)

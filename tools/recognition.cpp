@@ -269,7 +269,7 @@ void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& 
       ++n;
       for (int c = 0; c < kCases; ++c) ok[c] += t.predicted[c] == t.object;
     }
-    std::snprintf(buf, sizeof buf, "label %-7s hidden from the left CCD: %3d frames, correct %d / %d / %d\n",
+    std::snprintf(buf, sizeof buf, "label %-7s in the planned band: %3d frames, correct %d / %d / %d\n",
                   toString(static_cast<BandMode>(m)), n, ok[0], ok[1], ok[2]);
     out << buf;
   }

@@ -150,10 +150,10 @@ struct TestPlan {
   BandMode mode = BandMode::kNone;
 };
 
-/** The test frame k of an object. Occluder (a bar) at depth z_o in front of the object; its right edge
- * (as the ToF camera sees it) at azimuth a_e hides from the left CCD the band [a_e, a_e + w] with
- * w = b (1/z_o − 1/z) (b the CCDs' baseline, z the patch's depth); a bar whose left edge is at a_e + w hides
- * the same band from the right CCD (the cameras sit symmetrically about the ToF camera). Every 4 frames:
+/** The test frame k of an object. Occluder (a bar) at depth z_o in front of the object, placed so that it hides
+ * the band [a_e, a_e + h] (azimuth x/z as the ToF camera sees it) from the chosen CCD(s), h = min(w, the
+ * occluder's angular width), w = b (1/z_o − 1/z) (b the CCDs' baseline, z the patch's depth; the cameras sit
+ * symmetrically about the ToF camera). Every 4 frames:
  * twice the band covers the label (kFull), once its left half (kPartial), once the band falls on the object
  * beside the label (kNone: the bar just right of the label, or the band ending just left of it, whichever
  * side has more of the object; with a right-hand bar on the left side, the bar just left of the label and
@@ -182,27 +182,32 @@ TestPlan planTest(const ObjectSpec& o, const sim::SceneObject* const occ[2], int
   for (int side = 0; side < 2; ++side) occluderSize(*occ[side], widths[side], depths[side]);
   // A round occluder's silhouette edge lies at its centre's depth, a box's at its front face.
   const float z_edge = t.z_o + (occluder.shape.type == sim::ShapeType::kBox ? 0.f : 0.5f * depths[0]);
+  // A CCD's view of the object behind an occluder is the ToF view shifted by w (left CCD: to the right). An
+  // occluder of angular width W therefore shadows, among the points the ToF camera sees, a band of width
+  // h = min(w, W) next to it: [a_r + w − h, a_r + w] for the left CCD (a_r its right edge), [a_l − w, a_l − w + h]
+  // for the right CCD (a_l its left edge). The band [a_e, a_e + h] is planned; both shadows start or end on it.
   const float w = kBaselineLeft * (1.f / z_edge - 1.f / z);
-  const float width = widths[0];
+  const float ang[2] = {widths[0] / z_edge, widths[1] / z_edge};
+  const float h = std::min({w, t.used[0] ? ang[0] : 1e9f, t.used[1] ? ang[1] : 1e9f});
   float a_e;
   switch (t.mode) {
-    case BandMode::kFull: a_e = a_min - 0.5f * std::max(0.f, w - (a_max - a_min)) - 0.002f; break;
-    case BandMode::kPartial: a_e = 0.5f * (a_min + a_max) - w; break;
+    case BandMode::kFull: a_e = a_min - 0.5f * std::max(0.f, h - (a_max - a_min)) - 0.002f; break;
+    case BandMode::kPartial: a_e = 0.5f * (a_min + a_max) - h; break;
     default: {  // the band beside the label, on the side where more of the object is
       float o_min, o_max;
       objectExtent(o, t.motion, o_min, o_max);
       if (o_max - a_max >= a_min - o_min)
-        a_e = a_max + 0.005f + width / t.z_o;  // the bar just right of the label, the band beyond it
+        a_e = a_max + 0.005f + ang[0] + w - h;  // the left occluder just right of the label, the band beyond it
       else if (!t.used[1])
-        a_e = a_min - 0.005f - w;  // the band ends just left of the label
+        a_e = a_min - 0.005f - h;  // the band ends just left of the label
       else
-        a_e = a_min - 0.005f - width / t.z_o - w;  // the right-hand bar just left of the label, the band beyond it
+        a_e = a_min - 0.005f - ang[1] - w;  // the right occluder just left of the label, the band beyond it
       break;
     }
   }
   const float span = std::max(1e-6f, a_max - a_min);
-  t.planned = std::clamp((std::min(a_max, a_e + w) - std::max(a_min, a_e)) / span, 0.f, 1.f);
-  const float centre_x[2] = {a_e * z_edge - 0.5f * width, (a_e + w) * z_edge + 0.5f * widths[1]};
+  t.planned = std::clamp((std::min(a_max, a_e + h) - std::max(a_min, a_e)) / span, 0.f, 1.f);
+  const float centre_x[2] = {(a_e + h - w) * z_edge - 0.5f * widths[0], (a_e + w) * z_edge + 0.5f * widths[1]};
   for (int side = 0; side < 2; ++side) {
     const float zc = t.z_o + 0.5f * depths[side];
     const float y = household ? elevation * zc : occ[side]->shape.pose.translation().y();

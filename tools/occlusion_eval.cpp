@@ -272,22 +272,14 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
   base.mixed.depth_abs = static_cast<float>(args.getDouble("mixed-abs", base.mixed.depth_abs));
   base.mixed.noise_sigmas = static_cast<float>(args.getDouble("mixed-sigmas", base.mixed.noise_sigmas));
   validate(base.mixed);
-  auto score = [&](const OcclusionParams& p) {
-    FusionOptions o = base;
-    o.occlusion = p;
-    return evaluateScene(rig, data, o, mixed);
-  };
-  const SceneEvalResult main_result = score(chosen);
-  OcclusionParams paper;
-  paper.method = OcclusionMethod::kPaper;
-  paper.alpha = 0.5f;
-  const SceneEvalResult paper05 = score(paper);
-  OcclusionParams zbuf;
-  zbuf.method = OcclusionMethod::kZBuffer;
-  const SceneEvalResult zres = score(zbuf);
-  OcclusionParams none;
-  none.method = OcclusionMethod::kNone;
-  const SceneEvalResult nres = score(none);
+  const SceneComparison cmp = compareOnScene(rig, data, base, chosen, mixed);
+  const SceneEvalResult& main_result = cmp.selected;
+  const SceneEvalResult& paper05 = cmp.paper_alpha_0_5;
+  const SceneEvalResult& zres = cmp.zbuffer;
+  const SceneEvalResult& nres = cmp.none;
+  const std::vector<double>& alphas = cmp.alphas;
+  const std::vector<SceneEvalResult>& sweep_paper = cmp.sweep_paper;
+  const std::vector<SceneEvalResult>& sweep_improved = cmp.sweep_improved;
   // Over all points (mixed ones included): the selected detector with the mixed-pixel filter's colour withheld
   // (uncolour) and without it (keep), whatever --mixed says.
   SceneEvalResult with_filter, without_filter;
@@ -302,16 +294,6 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
   const bool baselines = args.has("mixed-baselines");
   MixedBaselinesResult mb;
   if (baselines) mb = evaluateMixedBaselines(data, shadowPointsGrid(), organizedEdgeGrid());
-  std::vector<double> alphas;
-  std::vector<SceneEvalResult> sweep_paper, sweep_improved;
-  OcclusionParams improved = chosen;
-  improved.method = OcclusionMethod::kImproved;
-  for (int k = 0; k <= 10; ++k) {
-    alphas.push_back(k / 10.0);
-    paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
-    sweep_paper.push_back(score(paper));
-    sweep_improved.push_back(score(improved));
-  }
 
   const bool json = args.has("json");
   std::ostream& out = json ? std::cerr : std::cout;

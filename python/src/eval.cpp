@@ -170,31 +170,14 @@ py::dict evalScene(const std::string& path, py::object frames_arg, const std::st
     }
     if (frames < 1) throw std::invalid_argument("eval_scene: frames must be at least 1");
     const std::vector<RenderedFrame> data = renderFrames(rig, frames);
-    auto score = [&](const OcclusionParams& p) {
-      FusionOptions o = base;
-      o.occlusion = p;
-      return evaluateScene(rig, data, o, include_mixed);
-    };
     // The tool's comparison rows: paper at alpha 0.5, the z-buffer, no detection, and the alpha sweeps.
-    const SceneEvalResult main_result = score(chosen);
-    OcclusionParams paper;
-    paper.method = OcclusionMethod::kPaper;
-    paper.alpha = 0.5f;
-    const SceneEvalResult paper05 = score(paper);
-    OcclusionParams zbuf;
-    zbuf.method = OcclusionMethod::kZBuffer;
-    const SceneEvalResult zres = score(zbuf);
-    OcclusionParams none;
-    none.method = OcclusionMethod::kNone;
-    const SceneEvalResult nres = score(none);
-    std::vector<SceneEvalResult> sweep_paper, sweep_improved;
-    OcclusionParams improved = chosen;
-    improved.method = OcclusionMethod::kImproved;
-    for (int k = 0; k <= 10; ++k) {
-      paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
-      sweep_paper.push_back(score(paper));
-      sweep_improved.push_back(score(improved));
-    }
+    const SceneComparison cmp = compareOnScene(rig, data, base, chosen, include_mixed);
+    const SceneEvalResult& main_result = cmp.selected;
+    const SceneEvalResult& paper05 = cmp.paper_alpha_0_5;
+    const SceneEvalResult& zres = cmp.zbuffer;
+    const SceneEvalResult& nres = cmp.none;
+    const std::vector<SceneEvalResult>& sweep_paper = cmp.sweep_paper;
+    const std::vector<SceneEvalResult>& sweep_improved = cmp.sweep_improved;
     py::gil_scoped_acquire acquire;
     d["scene"] = scene.name;
     d["frames"] = frames;

@@ -69,4 +69,34 @@ SceneEvalResult evaluateScene(sim::VirtualRig& rig, const std::vector<RenderedFr
   return res;
 }
 
+SceneComparison compareOnScene(sim::VirtualRig& rig, const std::vector<RenderedFrame>& frames,
+                               const FusionOptions& base, const OcclusionParams& selected, bool include_mixed) {
+  auto score = [&](const OcclusionParams& p) {
+    FusionOptions o = base;
+    o.occlusion = p;
+    return evaluateScene(rig, frames, o, include_mixed);
+  };
+  SceneComparison c;
+  c.selected = score(selected);
+  OcclusionParams paper;
+  paper.method = OcclusionMethod::kPaper;
+  paper.alpha = 0.5f;
+  c.paper_alpha_0_5 = score(paper);
+  OcclusionParams zbuf;
+  zbuf.method = OcclusionMethod::kZBuffer;
+  c.zbuffer = score(zbuf);
+  OcclusionParams none;
+  none.method = OcclusionMethod::kNone;
+  c.none = score(none);
+  OcclusionParams improved = selected;
+  improved.method = OcclusionMethod::kImproved;
+  for (int k = 0; k <= 10; ++k) {
+    c.alphas.push_back(k / 10.0);
+    paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
+    c.sweep_paper.push_back(score(paper));
+    c.sweep_improved.push_back(score(improved));
+  }
+  return c;
+}
+
 }  // namespace tricam

@@ -21,4 +21,15 @@ std::vector<RenderedFrame> renderFrames(sim::VirtualRig& rig, int n);
 SceneEvalResult evaluateScene(sim::VirtualRig& rig, const std::vector<RenderedFrame>& frames,
                               const FusionOptions& options, bool include_mixed = false);
 
+/** \brief The comparison tricam-occlusion-eval --scene reports: the selected detector, paper at α = 0.5, the
+ * point z-buffer and no detection, and the α sweeps (0, 0.1, … 1) of paper and improved, all with `base`'s
+ * fusion options on the same frames. */
+struct SceneComparison {
+  SceneEvalResult selected, paper_alpha_0_5, zbuffer, none;
+  std::vector<double> alphas;
+  std::vector<SceneEvalResult> sweep_paper, sweep_improved;
+};
+SceneComparison compareOnScene(sim::VirtualRig& rig, const std::vector<RenderedFrame>& frames,
+                               const FusionOptions& base, const OcclusionParams& selected, bool include_mixed);
+
 }  // namespace tricam

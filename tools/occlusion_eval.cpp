@@ -53,11 +53,6 @@ const char* kUsage =
     "  best are {normal_method, smoothing, max_depth_change, threshold} for shadowpoints and {threshold,\n"
     "  neighbours, nan_boundary} for organized_edge; sweep[] holds every setting with its precision, recall, f1.\n";
 
-struct Row {
-  std::string label;
-  tricam::OcclusionParams params;
-  tricam::MiddleburyResult result;
-};
 
 std::string label(const tricam::OcclusionParams& p) {
   std::ostringstream s;
@@ -442,32 +437,9 @@ int main(int argc, char** argv) {
       std::cerr << "injected " << k << " isolated near outliers\n";
     }
 
-    const MiddleburyResult main_result = evaluateMiddlebury(scene, chosen);
-
-    // Comparison rows and the alpha sweep for both scan detectors.
-    std::vector<Row> rows;
-    auto run = [&](OcclusionParams p) {
-      rows.push_back({label(p), p, evaluateMiddlebury(scene, p)});
-      return rows.back();
-    };
-    OcclusionParams paper;
-    paper.method = OcclusionMethod::kPaper;
-    OcclusionParams improved = chosen;
-    improved.method = OcclusionMethod::kImproved;
-    OcclusionParams zbuf;
-    zbuf.method = OcclusionMethod::kZBuffer;
-    std::vector<double> alphas;
-    for (int k = 0; k <= 10; ++k) alphas.push_back(k / 10.0);
-    std::vector<Row> sweep_paper, sweep_improved;
-    for (double a : alphas) {
-      paper.alpha = improved.alpha = static_cast<float>(a);
-      sweep_paper.push_back(run(paper));
-      sweep_improved.push_back(run(improved));
-    }
-    const Row zrow = run(zbuf);
-    OcclusionParams none;
-    none.method = OcclusionMethod::kNone;
-    const Row nrow = run(none);
+    const MiddleburyComparison cmp = compareOnMiddlebury(scene, chosen);
+    const MiddleburyResult& main_result = cmp.selected;
+    const std::vector<double>& alphas = cmp.alphas;
 
     EdgeTieStats ties;
     occluderEdgeTies(scene, &ties);
@@ -495,16 +467,16 @@ int main(int argc, char** argv) {
       out << "alpha sweep (occlusion only; F1 not visible in the last column):\n"
           << "  alpha | paper P   R      F1     | improved P  R      F1     | F1nv paper improved\n";
       for (std::size_t k = 0; k < alphas.size(); ++k) {
-        const auto& p = sweep_paper[k].result;
-        const auto& m = sweep_improved[k].result;
+        const auto& p = cmp.sweep_paper[k];
+        const auto& m = cmp.sweep_improved[k];
         std::snprintf(buf, sizeof buf, "  %.1f   | %.4f %.4f %.4f | %.4f %.4f %.4f | %.4f %.4f\n", alphas[k],
                       p.occlusion.precision(), p.occlusion.recall(), p.occlusion.f1(), m.occlusion.precision(),
                       m.occlusion.recall(), m.occlusion.f1(), p.not_visible.f1(), m.not_visible.f1());
         out << buf;
       }
       std::snprintf(buf, sizeof buf, "  zbuffer: P %.4f R %.4f F1 %.4f | F1nv %.4f;  none: F1nv %.4f\n",
-                    zrow.result.occlusion.precision(), zrow.result.occlusion.recall(), zrow.result.occlusion.f1(),
-                    zrow.result.not_visible.f1(), nrow.result.not_visible.f1());
+                    cmp.zbuffer.occlusion.precision(), cmp.zbuffer.occlusion.recall(), cmp.zbuffer.occlusion.f1(),
+                    cmp.zbuffer.not_visible.f1(), cmp.none.not_visible.f1());
       out << buf;
     }
     if (args.has("plot")) {
@@ -513,9 +485,9 @@ int main(int argc, char** argv) {
       series[1] = {"improved", alphas, {}, 0x1f77b4};
       series[2] = {"zbuffer", alphas, {}, 0x7f7f7f};
       for (std::size_t k = 0; k < alphas.size(); ++k) {
-        series[0].y.push_back(sweep_paper[k].result.occlusion.f1());
-        series[1].y.push_back(sweep_improved[k].result.occlusion.f1());
-        series[2].y.push_back(zrow.result.occlusion.f1());
+        series[0].y.push_back(cmp.sweep_paper[k].occlusion.f1());
+        series[1].y.push_back(cmp.sweep_improved[k].occlusion.f1());
+        series[2].y.push_back(cmp.zbuffer.occlusion.f1());
       }
       cli::writeLinePlot(args.get("plot"), "Occlusion F1 vs alpha - Middlebury " + scene.name, "alpha", "F1", series);
       out << "plot written to " << args.get("plot") << "\n";
@@ -537,25 +509,26 @@ int main(int argc, char** argv) {
           .value("edge_others_occluded", static_cast<double>(ties.others_occluded));
       j.beginArray("sweep");
       for (std::size_t k = 0; k < alphas.size(); ++k) {
-        for (const Row* r : {&sweep_paper[k], &sweep_improved[k]}) {
+        for (int m = 0; m < 2; ++m) {
+          const MiddleburyResult& r = m == 0 ? cmp.sweep_paper[k] : cmp.sweep_improved[k];
           j.beginObject()
-              .value("method", toString(r->params.method))
+              .value("method", m == 0 ? "paper" : "improved")
               .value("alpha", alphas[k])
-              .value("precision", r->result.occlusion.precision())
-              .value("recall", r->result.occlusion.recall())
-              .value("f1", r->result.occlusion.f1())
-              .value("f1_not_visible", r->result.not_visible.f1())
-              .value("f1_without_ties", r->result.occlusion_without_ties.f1())
+              .value("precision", r.occlusion.precision())
+              .value("recall", r.occlusion.recall())
+              .value("f1", r.occlusion.f1())
+              .value("f1_not_visible", r.not_visible.f1())
+              .value("f1_without_ties", r.occlusion_without_ties.f1())
               .endObject();
         }
       }
       j.endArray();
       j.beginObject("zbuffer")
-          .value("precision", zrow.result.occlusion.precision())
-          .value("recall", zrow.result.occlusion.recall())
-          .value("f1", zrow.result.occlusion.f1())
-          .value("f1_not_visible", zrow.result.not_visible.f1())
-          .value("f1_without_ties", zrow.result.occlusion_without_ties.f1())
+          .value("precision", cmp.zbuffer.occlusion.precision())
+          .value("recall", cmp.zbuffer.occlusion.recall())
+          .value("f1", cmp.zbuffer.occlusion.f1())
+          .value("f1_not_visible", cmp.zbuffer.not_visible.f1())
+          .value("f1_without_ties", cmp.zbuffer.occlusion_without_ties.f1())
           .endObject();
       j.endObject();
       std::cout << "\n";

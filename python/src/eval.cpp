@@ -43,9 +43,7 @@ py::dict evalMiddlebury(const std::string& dir, double scale, const std::string&
   applyOcclusionOptions(chosen, params, "eval_middlebury");
   if (!(scale > 0)) throwValueError("eval_middlebury: scale must be positive (tsukuba 16, venus 8, teddy 4)");
   MiddleburyScene scene;
-  MiddleburyResult main_result, zres;
-  std::vector<double> alphas;
-  std::vector<MiddleburyResult> sweep_paper, sweep_improved;
+  MiddleburyComparison cmp;
   EdgeTieStats ties;
   {
     py::gil_scoped_release release;
@@ -56,24 +54,13 @@ py::dict evalMiddlebury(const std::string& dir, double scale, const std::string&
       py::gil_scoped_release again;
       injectNearOutliers(scene, f, seed);
     }
-    main_result = evaluateMiddlebury(scene, chosen);
     // The tool's comparison rows: the alpha sweep of both scan detectors (the improved one with the chosen
     // parameters) and the z-buffer with its defaults.
-    OcclusionParams paper;
-    paper.method = OcclusionMethod::kPaper;
-    OcclusionParams improved = chosen;
-    improved.method = OcclusionMethod::kImproved;
-    for (int k = 0; k <= 10; ++k) {
-      alphas.push_back(k / 10.0);
-      paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
-      sweep_paper.push_back(evaluateMiddlebury(scene, paper));
-      sweep_improved.push_back(evaluateMiddlebury(scene, improved));
-    }
-    OcclusionParams zbuf;
-    zbuf.method = OcclusionMethod::kZBuffer;
-    zres = evaluateMiddlebury(scene, zbuf);
+    cmp = compareOnMiddlebury(scene, chosen);
     occluderEdgeTies(scene, &ties);
   }
+  const MiddleburyResult& main_result = cmp.selected;
+  const std::vector<double>& alphas = cmp.alphas;
   py::dict d;
   d["scene"] = scene.name;
   d["method"] = toString(chosen.method);
@@ -92,7 +79,7 @@ py::dict evalMiddlebury(const std::string& dir, double scale, const std::string&
   py::list sweep;
   for (std::size_t k = 0; k < alphas.size(); ++k) {
     for (int m = 0; m < 2; ++m) {
-      py::dict row = middleburyRow(m == 0 ? sweep_paper[k] : sweep_improved[k]);
+      py::dict row = middleburyRow(m == 0 ? cmp.sweep_paper[k] : cmp.sweep_improved[k]);
       py::dict ordered;
       ordered["method"] = m == 0 ? "paper" : "improved";
       ordered["alpha"] = alphas[k];
@@ -101,7 +88,7 @@ py::dict evalMiddlebury(const std::string& dir, double scale, const std::string&
     }
   }
   d["sweep"] = sweep;
-  d["zbuffer"] = middleburyRow(zres);
+  d["zbuffer"] = middleburyRow(cmp.zbuffer);
   return d;
 }
 
@@ -176,8 +163,6 @@ py::dict evalScene(const std::string& path, py::object frames_arg, const std::st
     const SceneEvalResult& paper05 = cmp.paper_alpha_0_5;
     const SceneEvalResult& zres = cmp.zbuffer;
     const SceneEvalResult& nres = cmp.none;
-    const std::vector<SceneEvalResult>& sweep_paper = cmp.sweep_paper;
-    const std::vector<SceneEvalResult>& sweep_improved = cmp.sweep_improved;
     py::gil_scoped_acquire acquire;
     d["scene"] = scene.name;
     d["frames"] = frames;
@@ -193,7 +178,7 @@ py::dict evalScene(const std::string& path, py::object frames_arg, const std::st
     py::list sweep;
     for (int k = 0; k <= 10; ++k) {
       for (int m = 0; m < 2; ++m) {
-        const SceneEvalResult& r = m == 0 ? sweep_paper[k] : sweep_improved[k];
+        const SceneEvalResult& r = m == 0 ? cmp.sweep_paper[k] : cmp.sweep_improved[k];
         py::dict row;
         row["method"] = m == 0 ? "paper" : "improved";
         row["alpha"] = k / 10.0;

@@ -146,4 +146,26 @@ MiddleburyResult evaluateMiddlebury(const MiddleburyScene& s, const OcclusionPar
   return res;
 }
 
+MiddleburyComparison compareOnMiddlebury(const MiddleburyScene& scene, const OcclusionParams& selected) {
+  MiddleburyComparison c;
+  c.selected = evaluateMiddlebury(scene, selected);
+  OcclusionParams paper;
+  paper.method = OcclusionMethod::kPaper;
+  OcclusionParams improved = selected;
+  improved.method = OcclusionMethod::kImproved;
+  for (int k = 0; k <= 10; ++k) {
+    c.alphas.push_back(k / 10.0);
+    paper.alpha = improved.alpha = static_cast<float>(k / 10.0);
+    c.sweep_paper.push_back(evaluateMiddlebury(scene, paper));
+    c.sweep_improved.push_back(evaluateMiddlebury(scene, improved));
+  }
+  OcclusionParams zbuf;
+  zbuf.method = OcclusionMethod::kZBuffer;
+  c.zbuffer = evaluateMiddlebury(scene, zbuf);
+  OcclusionParams none;
+  none.method = OcclusionMethod::kNone;
+  c.none = evaluateMiddlebury(scene, none);
+  return c;
+}
+
 }  // namespace tricam

@@ -73,6 +73,16 @@ std::size_t injectNearOutliers(MiddleburyScene& scene, double fraction, unsigned
 
 MiddleburyResult evaluateMiddlebury(const MiddleburyScene& scene, const OcclusionParams& params);
 
+/** \brief The comparison tricam-occlusion-eval --middlebury reports: the selected detector, the α sweeps
+ * (0, 0.1, … 1) of paper and improved (improved with the selected parameters), the point z-buffer and no
+ * detection, all on the same scene. */
+struct MiddleburyComparison {
+  MiddleburyResult selected, zbuffer, none;
+  std::vector<double> alphas;
+  std::vector<MiddleburyResult> sweep_paper, sweep_improved;
+};
+MiddleburyComparison compareOnMiddlebury(const MiddleburyScene& scene, const OcclusionParams& selected);
+
 /** \brief Scores of a detector on frames of the virtual rig, after two-camera compensation.
  * Per camera c, over the ToF pixels with a valid measured point whose true point projects into camera c's
  * image (ground truth kVisible or kOccluded): truth = occluded, predicted = the detector's occluded flag.

@@ -152,8 +152,12 @@ void Fuser::fuse(const XyzView& xyz, const std::vector<ImageView>& images, Fused
   // Mixed pixels, over the whole frame (the test reads the neighbouring rows).
   out.mixed_policy = options_.mixed_policy;
   if (options_.mixed.enabled) {
-    for (std::size_t i = 0; i < n_; ++i) depth_[i] = xyz.z[static_cast<std::ptrdiff_t>(i) * xyz.stride];
-    mixed_.detect(depth_.data(), cues.amplitude, out.mixed.data());
+    const float* z = xyz.z;  // planar input as it is; interleaved (PCL clouds) gathered once
+    if (xyz.stride != 1) {
+      for (std::size_t i = 0; i < n_; ++i) depth_[i] = xyz.z[static_cast<std::ptrdiff_t>(i) * xyz.stride];
+      z = depth_.data();
+    }
+    mixed_.detect(z, cues.amplitude, out.mixed.data());
   } else {
     std::fill(out.mixed.begin(), out.mixed.end(), std::uint8_t{0});
   }

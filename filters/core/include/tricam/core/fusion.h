@@ -113,7 +113,7 @@ class Fuser {
   int band_rows_ = 1;
   RayTable rays_;
   AlignedVector<float> nx_, ny_, nz_;
-  AlignedVector<float> depth_;  ///< the frame's z, contiguous, for the mixed-pixel detector
+  AlignedVector<float> depth_;  ///< the frame's z gathered from interleaved input, for the mixed-pixel detector
   MixedPixelDetector mixed_;
 };
 

@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(TRICAM_BUILD_TESTS "Build the unit tests" ON)
 option(TRICAM_BUILD_BENCHMARKS "Build tricam-bench" ON)
+option(TRICAM_BUILD_FUZZERS "Build the libFuzzer targets of test/fuzz (clang; see test/fuzz/README.md)" OFF)
 option(TRICAM_BUILD_PYTHON "Build the tricam Python module (needs Python 3 with NumPy, and pybind11)" ON)
 
 include(GNUInstallDirs)

@@ -86,25 +86,26 @@ std::vector<std::string> globFiles(const std::string& pattern) {
 tricam::calib::Board parseBoard(const tricam::cli::Args& args) {
   if (!args.has("board")) throw tricam::cli::UsageError("--board COLSxROWS is required (inner corners, e.g. 9x6)");
   if (!args.has("square")) throw tricam::cli::UsageError("--square METRES is required (side of one square)");
-  const std::string b = args.get("board");
-  int c = 0, r = 0;
-  char x = 0, rest = 0;
-  if (std::sscanf(b.c_str(), "%d%c%d%c", &c, &x, &r, &rest) != 3 || (x != 'x' && x != 'X'))
-    throw tricam::cli::UsageError("--board: expected COLSxROWS inner corners such as 9x6, got '" + b + "'");
-  tricam::calib::Board board{cv::Size(c, r), args.getDouble("square", 0)};
-  if (!(board.square > 0)) throw tricam::cli::UsageError("--square: expected a positive size in metres");
-  board.validate();
-  return board;
+  const double square = args.getDouble("square", 0);
+  if (!(square > 0)) throw tricam::cli::UsageError("--square: expected a positive size in metres");
+  try {
+    return tricam::calib::parseBoard(args.get("board"), square);
+  } catch (const tricam::calib::CalibrationError& e) {
+    throw tricam::cli::UsageError(std::string("--") + e.what());
+  }
 }
 
 std::vector<CameraInput> parseImages(const tricam::cli::Args& args) {
   std::vector<CameraInput> cams;
   std::set<std::string> names;
   for (const std::string& spec : args.getAll("images")) {
-    const auto eq = spec.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-      throw tricam::cli::UsageError("--images: expected NAME=GLOB, got '" + spec + "'");
-    CameraInput c{spec.substr(0, eq), spec.substr(eq + 1), {}};
+    tricam::calib::ImageListSpec list;
+    try {
+      list = tricam::calib::parseImageListSpec(spec);
+    } catch (const tricam::calib::CalibrationError& e) {
+      throw tricam::cli::UsageError(std::string("--images: ") + e.what());
+    }
+    CameraInput c{list.name, list.glob, {}};
     if (!names.insert(c.name).second) throw tricam::cli::UsageError("--images: camera '" + c.name + "' named twice");
     c.files = globFiles(c.glob);
     if (c.files.empty()) throw std::runtime_error("--images " + spec + ": no file matches " + c.glob);

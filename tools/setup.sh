@@ -9,6 +9,8 @@ build=${2:-$here/build}
 pkgs=(libpcl-dev libopencv-dev libopencv-contrib-dev libvtk9-dev libusb-1.0-0-dev libboost-all-dev libeigen3-dev
       libgtest-dev libbenchmark-dev xvfb xauth cmake g++ make pkg-config pcl-tools
       pybind11-dev python3-dev python3-numpy python3-pytest)
+# The test mode's sanitizer and fuzzing stage builds with clang (libFuzzer is clang's).
+[ "$mode" = test ] && pkgs+=(clang libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -38,15 +40,46 @@ case "$mode" in
     cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON "${py[@]}"
     cmake --build "$build" -j"$jobs"
     (cd "$build" && ctest --output-on-failure -j"$jobs")
-    # The grabber's threading under ThreadSanitizer: a second build of its test binary with -fsanitize=thread,
-    # running the start/stop, stop-from-callback, fault, trigger and playback tests (TRICAM_SKIP_TSAN=1 skips).
+    # ---- Sanitizers and fuzzing (TRICAM_SKIP_SANITIZERS=1 skips this stage).
+    # One clang build with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer's coverage
+    # instrumentation) runs the whole CTest suite, then each fuzz target for TRICAM_FUZZ_SECONDS (default 30)
+    # on a copy of its corpus; a crash, leak, input over 1 s or over 1 GB fails. Findings are written to
+    # $asan/fuzz-findings; copy each into test/fuzz/regressions/<target>/, which plain CTest replays.
+    # (The Python module is left out: the interpreter is not instrumented; the suites test the same code.)
+    if [ "${TRICAM_SKIP_SANITIZERS:-0}" != "1" ]; then
+      asan="$build-asan"
+      san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -fsanitize=fuzzer-no-link"
+      t0=$(date +%s)
+      CC=clang CXX=clang++ cmake -S "$here" -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRICAM_BUILD_BENCHMARKS=OFF \
+            -DTRICAM_BUILD_PYTHON=OFF -DTRICAM_BUILD_FUZZERS=ON -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
+            -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$asan.configure.log"
+      cmake --build "$asan" -j"$jobs" > "$asan.build.log" || { tail -50 "$asan.build.log"; exit 1; }
+      t1=$(date +%s)
+      export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+      export LSAN_OPTIONS="suppressions=$here/test/sanitizers/lsan.supp:print_suppressions=0"
+      export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$here/test/sanitizers/ubsan.supp"
+      (cd "$asan" && ctest --output-on-failure -j"$jobs")
+      t2=$(date +%s)
+      bash "$here/test/fuzz/run_all.sh" "$asan/bin" "$asan/fuzz-work" "${TRICAM_FUZZ_SECONDS:-30}" "$jobs"
+      t3=$(date +%s)
+      echo "sanitizer stage: build $((t1 - t0)) s, CTest $((t2 - t1)) s, fuzzing $((t3 - t2)) s"
+      unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
+    fi
+    # ---- Threads under ThreadSanitizer (TRICAM_SKIP_TSAN=1 skips): the grabber's start/stop, stop-from-
+    # callback, fault, trigger and playback tests; the recognition runner's worker pool; the virtual rig's
+    # threaded renderer.
     if [ "${TRICAM_SKIP_TSAN:-0}" != "1" ]; then
       tsan="$build-tsan"
-      cmake -S "$here" -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRICAM_BUILD_BENCHMARKS=OFF \
-            -DCMAKE_C_FLAGS=-fsanitize=thread -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread
-      cmake --build "$tsan" -j"$jobs" --target tricam-test-grabber
-      TSAN_OPTIONS="halt_on_error=1 suppressions=$here/test/grabber/tsan.supp" "$tsan/bin/tricam-test-grabber" \
+      cmake -S "$here" -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRICAM_BUILD_BENCHMARKS=OFF -DTRICAM_BUILD_PYTHON=OFF \
+            -DCMAKE_C_FLAGS=-fsanitize=thread -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+            > "$tsan.configure.log"
+      cmake --build "$tsan" -j"$jobs" --target tricam-test-grabber tricam-test-recognition tricam-test-sim
+      export TSAN_OPTIONS="halt_on_error=1 suppressions=$here/test/grabber/tsan.supp"
+      "$tsan/bin/tricam-test-grabber" \
         --gtest_filter='GrabberThreads.*:GrabberFaults.*:GrabberOptions.*:GrabberPlayback.*:Synchronizer.*:Sr4000Device.*:OpenCvCamera.*'
+      "$tsan/bin/tricam-test-recognition" --gtest_filter="${TRICAM_TSAN_RECOGNITION:-Experiment.ConditionsShareThePosesAndSplitByBarColour}"
+      "$tsan/bin/tricam-test-sim" --gtest_filter="${TRICAM_TSAN_SIM:-VirtualRigDeterminism.*}"
+      unset TSAN_OPTIONS
     fi
     ;;
   *)

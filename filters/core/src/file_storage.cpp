@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <string_view>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -27,7 +29,61 @@ std::string describe(const cv::Exception& e, int shift) {
       return "line " + std::to_string(std::max(1, std::atoi(digits.c_str()) - shift)) + ": " + msg;
     }
   }
-  return e.err.empty() ? e.msg : e.err;
+  return e.err.empty() ? std::string("unreadable content") : e.err;
+}
+
+/** \brief Checks YAML text against the shape of tricam's files before OpenCV's parser sees it: one document,
+ * a mapping at the top level. OpenCV 4.6's YAML parser loops forever when a second document does not start
+ * with "---" (a line at column 0 that begins with '-' or "..." after the first mapping), reads before its
+ * buffer on an empty key, and recurses without bound into nested collections; input of those shapes is
+ * rejected here with its line number. Returns "" when the text may be parsed. `shift` lines were supplied. */
+std::string yamlShapeError(const std::string& text, int shift) {
+  constexpr int kMaxDepth = 64;  // nested flow collections or indentation levels; tricam's files use 4
+  int line = 0, depth = 0;
+  bool seen_content = false, directive_allowed = true, marker_allowed = true;
+  std::vector<int> indents;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const std::size_t eol = std::min(text.find('\n', pos), text.size());
+    const std::string_view l(text.data() + pos, eol - pos);
+    pos = eol + 1;
+    ++line;
+    const std::string at = "line " + std::to_string(std::max(1, line - shift)) + ": ";
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || l[first] == '#') continue;
+    const char c = l[first];
+    if (c == '%') {
+      if (!directive_allowed || first != 0) return at + "a directive ('%') is allowed only on the first line";
+      directive_allowed = false;
+      continue;
+    }
+    directive_allowed = false;
+    if (first == 0 && l.compare(0, 3, "---") == 0 && l.find_first_not_of(" \t\r", 3) == std::string_view::npos) {
+      if (!marker_allowed) return at + "one document per file: a second '---' is not supported";
+      marker_allowed = false;
+      continue;
+    }
+    marker_allowed = false;
+    if (c == ':') return at + "a key is missing before ':'";
+    if (first == 0 && !(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '"' || c == '\''))
+      return at + "expected a key at the start of the line (the file holds one mapping)";
+    if (!seen_content && first != 0) return at + "expected the first key at the start of the line";
+    seen_content = true;
+    while (!indents.empty() && indents.back() > static_cast<int>(first)) indents.pop_back();
+    if (indents.empty() || indents.back() < static_cast<int>(first)) indents.push_back(static_cast<int>(first));
+    if (static_cast<int>(indents.size()) > kMaxDepth) return at + "nested too deeply";
+    for (std::size_t i = first; i < l.size(); ++i) {
+      const char ch = l[i];
+      if (ch == '#' && (l[i - 1] == ' ' || l[i - 1] == '\t')) break;  // a comment (i > first here)
+      if (ch == ']' || ch == '}') depth = std::max(0, depth - 1);
+      if (ch == '[' || ch == '{') ++depth;
+      if (depth > kMaxDepth) return at + "nested too deeply";
+      if (ch == '[' || ch == '{' || ch == ',') {
+        const std::size_t k = l.find_first_not_of(' ', i + 1);
+        if (k != std::string_view::npos && l[k] == ':') return at + "a key is missing before ':'";
+      }
+    }
+  }
+  return {};
 }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
@@ -35,6 +91,12 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }
 
 }  // namespace
+
+cv::FileNode child(const cv::FileNode& node, const std::string& key) {
+  return node.isMap() ? node[key] : cv::FileNode();
+}
+
+std::string errorText(const cv::Exception& e) { return describe(e, 0); }
 
 std::string openForReading(const std::string& path, const std::string& what, cv::FileStorage& fs) {
   std::ifstream in(path, std::ios::binary);
@@ -60,10 +122,15 @@ std::string openForReading(const std::string& path, const std::string& what, cv:
       text.insert(0, "%YAML:1.0\n");
       shift = 1;
     }
+    if (format == cv::FileStorage::FORMAT_YAML)
+      if (const std::string err = yamlShapeError(text, shift); !err.empty()) return malformed + err;
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format))
       return malformed + "not readable as YAML, XML or JSON";
   } catch (const cv::Exception& e) {
     return malformed + describe(e, shift);
+  } catch (const std::exception&) {
+    // OpenCV's parser fails this way (std::length_error, for one) on some damaged input it does not diagnose.
+    return malformed + "not readable as YAML, XML or JSON (the parser gave up)";
   }
   return {};
 }

@@ -25,6 +25,13 @@ std::string fmt(double v) {
 void validateCameraModel(const CameraModel& m, const std::string& field) {
   if (m.width <= 0) fail(field + ".width", "expected a positive image width, got " + std::to_string(m.width));
   if (m.height <= 0) fail(field + ".height", "expected a positive image height, got " + std::to_string(m.height));
+  // No ToF or colour camera of this kind comes near 16384 pixels a side; a larger size is a damaged file, and
+  // taking it would have the grabber allocate gigabytes per frame.
+  if (m.width > kMaxImageSide)
+    fail(field + ".width", "expected at most " + std::to_string(kMaxImageSide) + " pixels, got " + std::to_string(m.width));
+  if (m.height > kMaxImageSide)
+    fail(field + ".height", "expected at most " + std::to_string(kMaxImageSide) + " pixels, got " +
+                                std::to_string(m.height));
   const std::pair<const char*, double> vals[] = {{"fx", m.fx}, {"fy", m.fy}, {"cx", m.cx}, {"cy", m.cy}};
   for (const auto& [name, v] : vals)
     if (!std::isfinite(v)) fail(field + "." + name, "expected a finite number, got " + fmt(v));
@@ -74,11 +81,14 @@ int Rig::findCamera(const std::string& name) const {
 
 namespace {
 
-bool has(const cv::FileNode& n, const char* key) { return !n[key].empty() && !n[key].isNone(); }
+bool has(const cv::FileNode& n, const char* key) {
+  const cv::FileNode v = detail::child(n, key);
+  return !v.empty() && !v.isNone();
+}
 
 double readReal(const cv::FileNode& n, const char* key, const std::string& field, bool required = true,
                 double def = 0.0) {
-  const cv::FileNode v = n[key];
+  const cv::FileNode v = detail::child(n, key);
   if (v.empty() || v.isNone()) {
     if (required) fail(field + "." + key, "missing (expected a number)");
     return def;
@@ -88,7 +98,7 @@ double readReal(const cv::FileNode& n, const char* key, const std::string& field
 }
 
 int readInt(const cv::FileNode& n, const char* key, const std::string& field) {
-  const cv::FileNode v = n[key];
+  const cv::FileNode v = detail::child(n, key);
   if (v.empty() || v.isNone()) fail(field + "." + key, "missing (expected an integer)");
   if (!v.isInt()) fail(field + "." + key, "expected an integer");
   return static_cast<int>(v);
@@ -96,9 +106,9 @@ int readInt(const cv::FileNode& n, const char* key, const std::string& field) {
 
 template <std::size_t N>
 std::array<double, N> readVec(const cv::FileNode& n, const char* key, const std::string& field) {
-  const cv::FileNode v = n[key];
+  const cv::FileNode v = detail::child(n, key);
   std::array<double, N> out{};
-  if (v.isMap() && !v["data"].empty()) return readVec<N>(v, "data", field + "." + key);  // !!opencv-matrix
+  if (v.isMap() && !detail::child(v, "data").empty()) return readVec<N>(v, "data", field + "." + key);  // !!opencv-matrix
   if (!v.isSeq() || v.size() != N)
     fail(field + "." + key, "expected a list of " + std::to_string(N) + " numbers");
   for (std::size_t i = 0; i < N; ++i) {
@@ -119,7 +129,7 @@ CameraModel readModel(const cv::FileNode& n, const std::string& field) {
   m.cx = readReal(n, "cx", field);
   m.cy = readReal(n, "cy", field);
   if (has(n, "distortion")) {
-    const cv::FileNode d = n["distortion"];
+    const cv::FileNode d = detail::child(n, "distortion");
     if (d.isSeq() && d.size() >= 4 && d.size() <= 5) {
       for (std::size_t i = 0; i < d.size(); ++i) {
         const cv::FileNode e = d[static_cast<int>(i)];
@@ -170,22 +180,22 @@ Rig Rig::load(const std::string& path) {
     throw ConfigError(path + ": " + err);
   Rig rig;
   try {
-    const cv::FileNode tof = fs["tof"];
+    const cv::FileNode tof = detail::child(fs.root(), "tof");
     if (tof.empty() || tof.isNone()) fail(path + ": tof", "missing (expected the ToF camera's intrinsics)");
     rig.tof = readModel(tof, path + ": tof");
-    if (has(tof, "name")) rig.tof_name = static_cast<std::string>(tof["name"]);
+    if (has(tof, "name")) rig.tof_name = static_cast<std::string>(detail::child(tof, "name"));
     Pose tof_board;
     const bool tof_has_board = readPose(tof, "board_", path + ": tof", tof_board);
 
-    const cv::FileNode cams = fs["cameras"];
+    const cv::FileNode cams = detail::child(fs.root(), "cameras");
     if (!cams.isSeq() || cams.size() == 0) fail(path + ": cameras", "expected a list of one or more colour cameras");
     for (std::size_t i = 0; i < cams.size(); ++i) {
       const std::string f = path + ": cameras[" + std::to_string(i) + "]";
       const cv::FileNode c = cams[static_cast<int>(i)];
       ColorCamera cam;
       cam.model = readModel(c, f);
-      if (!has(c, "name") || !c["name"].isString()) fail(f + ".name", "missing (expected the camera's name)");
-      cam.name = static_cast<std::string>(c["name"]);
+      if (!has(c, "name") || !detail::child(c, "name").isString()) fail(f + ".name", "missing (expected the camera's name)");
+      cam.name = static_cast<std::string>(detail::child(c, "name"));
       Pose board;
       const bool direct = readPose(c, "", f, cam.pose);
       const bool via_board = readPose(c, "board_", f, board);
@@ -200,7 +210,7 @@ Rig Rig::load(const std::string& path) {
       rig.cameras.push_back(cam);
     }
   } catch (const cv::Exception& e) {
-    throw ConfigError(path + ": malformed rig file: " + e.msg);
+    throw ConfigError(path + ": malformed rig file: " + detail::errorText(e));
   }
   rig.validate(path);
   return rig;
@@ -212,7 +222,7 @@ void Rig::save(const std::string& path) const {
   try {
     if (!fs.open(path, cv::FileStorage::WRITE)) throw ConfigError(path + ": cannot write the rig file");
   } catch (const cv::Exception& e) {
-    throw ConfigError(path + ": cannot write the rig file: " + e.msg);
+    throw ConfigError(path + ": cannot write the rig file: " + detail::errorText(e));
   }
   fs << "tof" << "{";
   writeModel(fs, tof_name, tof);

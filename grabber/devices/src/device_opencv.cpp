@@ -4,6 +4,7 @@
 // else VideoCapture accepts — a video file (played in real time, as a camera would deliver it) or a GStreamer
 // pipeline. The factory opens and configures the capture and checks its size against the rig's camera model;
 // start() spawns the capture thread, stop() joins it, and the capture stays open until the device is destroyed.
+#include <tricam/core/file_storage.h>
 #include <tricam/devices/device.h>
 
 #include <sys/stat.h>
@@ -113,7 +114,7 @@ class OpenCvCameraDevice final : public Device {
                          : "no such file, and no OpenCV backend accepts it as a pipeline";
       }
     } catch (const cv::Exception& e) {
-      reason = e.msg;
+      reason = detail::errorText(e);
     }
     if (!reason.empty()) throw DeviceError(spec + ": cannot open the camera (" + reason + ")");
     backend_ = cap_.getBackendName();

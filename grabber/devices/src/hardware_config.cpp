@@ -56,17 +56,20 @@ class DevicesReader {
     }
   }
 
-  bool has(const char* key) const { return !node_[key].empty() && !node_[key].isNone(); }
+  bool has(const char* key) const {
+    const cv::FileNode n = detail::child(node_, key);
+    return !n.empty() && !n.isNone();
+  }
 
   std::string string(const char* key) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isString() || static_cast<std::string>(n).empty())
       fail(key, "expected a non-empty string, got " + describe(n));
     return static_cast<std::string>(n);
   }
 
   std::vector<std::string> strings(const char* key) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isSeq()) fail(key, "expected a list of strings, got " + describe(n));
     std::vector<std::string> out;
     for (int i = 0; i < static_cast<int>(n.size()); ++i) {
@@ -79,7 +82,7 @@ class DevicesReader {
   }
 
   double real(const char* key) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isInt() && !n.isReal()) fail(key, "expected a number, got " + describe(n));
     const double v = static_cast<double>(n);
     if (!std::isfinite(v)) fail(key, "expected a finite number, got " + fmt(v));
@@ -87,7 +90,7 @@ class DevicesReader {
   }
 
   int integer(const char* key, int lo, int hi, const std::string& what) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isInt()) fail(key, "expected an integer " + what + ", got " + describe(n));
     const int v = static_cast<int>(n);
     if (v < lo || v > hi) fail(key, "expected an integer " + what + ", got " + std::to_string(v));
@@ -107,13 +110,13 @@ std::string modulationList() {
 
 }  // namespace
 
-HardwareConfig HardwareConfig::load(const std::string& rig_path) {
+static HardwareConfig readHardwareConfig(const std::string& rig_path) {
   cv::FileStorage fs;
   if (const std::string err = detail::openForReading(rig_path, "rig", fs); !err.empty())
     throw ConfigError(rig_path + ": " + err);
 
   HardwareConfig c;
-  const cv::FileNode devices = fs["devices"];
+  const cv::FileNode devices = detail::child(fs.root(), "devices");
   if (devices.empty() || devices.isNone()) return c;  // a rig without hardware: the defaults
   if (!devices.isMap()) throw ConfigError(rig_path + ": devices: expected a mapping, got " + describe(devices));
 
@@ -123,7 +126,7 @@ HardwareConfig HardwareConfig::load(const std::string& rig_path) {
   if (r.has("cameras")) {
     c.cameras = r.strings("cameras");
     // One device per rig camera, in the rig's order: a miscount would pair a device with the wrong calibration.
-    const cv::FileNode rig_cameras = fs["cameras"];
+    const cv::FileNode rig_cameras = detail::child(fs.root(), "cameras");
     if (rig_cameras.isSeq() && c.cameras.size() != rig_cameras.size())
       r.fail("cameras", "expected " + std::to_string(rig_cameras.size()) + " device strings (one per rig camera), got " +
                             std::to_string(c.cameras.size()));
@@ -146,6 +149,14 @@ HardwareConfig HardwareConfig::load(const std::string& rig_path) {
   if (r.has("camera_height")) c.camera_height = r.integer("camera_height", 1, 16384, "height 1..16384 px");
   if (r.has("camera_exposure")) c.camera_exposure = r.real("camera_exposure");
   return c;
+}
+
+HardwareConfig HardwareConfig::load(const std::string& rig_path) {
+  try {
+    return readHardwareConfig(rig_path);
+  } catch (const cv::Exception& e) {
+    throw ConfigError(rig_path + ": malformed rig file: " + detail::errorText(e));
+  }
 }
 
 }  // namespace tricam

@@ -123,8 +123,11 @@ class Reader {
     if (key.empty()) return where_;
     return where_.empty() ? key : where_ + "." + key;
   }
-  bool has(const std::string& key) const { return !node_[key].empty() && !node_[key].isNone(); }
-  cv::FileNode raw(const std::string& key) const { return node_[key]; }
+  bool has(const std::string& key) const {
+    const cv::FileNode n = detail::child(node_, key);
+    return !n.empty() && !n.isNone();
+  }
+  cv::FileNode raw(const std::string& key) const { return detail::child(node_, key); }
 
   /// Every key must be one of `allowed`.
   void allowOnly(std::initializer_list<const char*> allowed) const {
@@ -142,15 +145,15 @@ class Reader {
 
   double number(const std::string& key, double def) const {
     if (!has(key)) return def;
-    return numberOf(node_[key], key);
+    return numberOf(detail::child(node_, key), key);
   }
   double numberRequired(const std::string& key) const {
     if (!has(key)) fail(key, "missing (a number is required)");
-    return numberOf(node_[key], key);
+    return numberOf(detail::child(node_, key), key);
   }
   int integer(const std::string& key, int def, int min_value) const {
     if (!has(key)) return def;
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isInt()) fail(key, "expected an integer");
     const int v = static_cast<int>(n);
     if (v < min_value) fail(key, "expected an integer >= " + std::to_string(min_value) + ", got " + std::to_string(v));
@@ -158,12 +161,12 @@ class Reader {
   }
   std::string string(const std::string& key, const std::string& def) const {
     if (!has(key)) return def;
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isString()) fail(key, "expected a string");
     return static_cast<std::string>(n);
   }
   std::vector<double> vector(const std::string& key, std::size_t min_n, std::size_t max_n) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     std::vector<double> out;
     if (n.isSeq()) {
       for (auto it = n.begin(); it != n.end(); ++it) out.push_back(numberOf(*it, key));
@@ -189,9 +192,9 @@ class Reader {
     const auto v = vector(key, 2, 2);
     return Eigen::Vector2f(float(v[0]), float(v[1]));
   }
-  Reader child(const std::string& key) const { return Reader(file_, node_[key], field(key)); }
+  Reader child(const std::string& key) const { return Reader(file_, detail::child(node_, key), field(key)); }
   std::vector<Reader> list(const std::string& key) const {
-    const cv::FileNode n = node_[key];
+    const cv::FileNode n = detail::child(node_, key);
     if (!n.isSeq()) fail(key, "expected a list");
     std::vector<Reader> out;
     int i = 0;
@@ -365,7 +368,7 @@ SceneObject readObject(Reader r, const std::string& dir, int index) {
 
 }  // namespace
 
-Scene Scene::load(const std::string& path) {
+static Scene readScene(const std::string& path) {
   cv::FileStorage fs;
   if (const std::string err = detail::openForReading(path, "scene", fs); !err.empty())
     throw SceneError(path + ": " + err);
@@ -449,6 +452,14 @@ Scene Scene::load(const std::string& path) {
   for (const auto& o : s.objects)
     if (!names.insert(o.name).second) root.fail("objects", "duplicate object name '" + o.name + "'");
   return s;
+}
+
+Scene Scene::load(const std::string& path) {
+  try {
+    return readScene(path);
+  } catch (const cv::Exception& e) {
+    throw SceneError(path + ": malformed scene file: " + detail::errorText(e));
+  }
 }
 
 }  // namespace sim

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +21,26 @@ void Board::validate() const {
                            "use a board with different inner-corner counts, e.g. 9x6 or 8x6");
   if (!(square > 0) || !std::isfinite(square))
     throw CalibrationError("board: expected a positive square size in metres, got " + std::to_string(square));
+}
+
+Board parseBoard(const std::string& corners, double square) {
+  int c = 0, r = 0;
+  char x = 0, rest = 0;
+  if (corners.size() > 32 || std::sscanf(corners.c_str(), "%6d%c%6d%c", &c, &x, &r, &rest) != 3 ||
+      (x != 'x' && x != 'X'))
+    throw CalibrationError("board: expected COLSxROWS inner corners such as 9x6, got '" + corners + "'");
+  if (c > 1000 || r > 1000)
+    throw CalibrationError("board " + corners + ": expected at most 1000 inner corners a side");
+  const Board board{cv::Size(c, r), square};
+  board.validate();
+  return board;
+}
+
+ImageListSpec parseImageListSpec(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw CalibrationError("expected NAME=GLOB, got '" + spec + "'");
+  return {spec.substr(0, eq), spec.substr(eq + 1)};
 }
 
 Pose Board::halfTurn() const {

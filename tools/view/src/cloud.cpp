@@ -85,7 +85,8 @@ void extractColour(const pcl::PCLPointCloud2& c, Cloud& out) {
     for (auto& v : out.rgba) v |= 0xff000000u;
 }
 
-unsigned toMask(float v) { return std::isfinite(v) && v > 0.0f ? static_cast<unsigned>(v) : 0u; }
+// A camera bit mask stored as a float; values outside an unsigned mask (damaged files) mean no camera.
+unsigned toMask(float v) { return v > 0.0f && v < 4294967296.0f ? static_cast<unsigned>(v) : 0u; }
 
 bool hasColour(const Cloud& c, std::size_t i, const std::vector<float>* source) {
   if (source) return toMask((*source)[i]) > 0;

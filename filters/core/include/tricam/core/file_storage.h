@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
 namespace tricam {
@@ -17,6 +18,12 @@ namespace detail {
  * by another tool — is read as YAML as well: the directive is supplied, and the line numbers in errors are those
  * of the file. XML (first character '<'), JSON ('{') and gzip-compressed files (".gz") go to OpenCV unchanged. */
 std::string openForReading(const std::string& path, const std::string& what, cv::FileStorage& fs);
+
+/// `node[key]`, or an empty node when `node` is not a mapping (where OpenCV's operator[] throws an assertion).
+cv::FileNode child(const cv::FileNode& node, const std::string& key);
+
+/// What an OpenCV exception says went wrong, without OpenCV's version, source file, line and function.
+std::string errorText(const cv::Exception& e);
 
 }  // namespace detail
 }  // namespace tricam

@@ -67,6 +67,9 @@ struct Rig {
   void save(const std::string& path) const;
 };
 
+/// The largest image side (pixels) a camera model may have.
+constexpr int kMaxImageSide = 16384;
+
 /// Validates one camera model; `field` is the prefix used in messages (e.g. "rig.yaml: cameras[0]").
 void validateCameraModel(const CameraModel& m, const std::string& field);
 /// Validates that R is orthonormal with det +1 and that R and t are finite.

@@ -53,6 +53,18 @@ struct Board {
   std::vector<cv::Point3f> objectPoints() const;
 };
 
+/** \brief Parses a board given as "COLSxROWS" inner corners (e.g. "9x6") with the side of one square in
+ * metres, and validates it. Throws CalibrationError quoting `corners` when it is not two whole numbers joined
+ * by 'x' (or 'X'), or when Board::validate() rejects the board. */
+Board parseBoard(const std::string& corners, double square);
+
+/// One camera's image list as given on the command line: "NAME=GLOB".
+struct ImageListSpec {
+  std::string name, glob;
+};
+/// Parses "NAME=GLOB"; throws CalibrationError quoting `spec` when the name or the pattern is missing.
+ImageListSpec parseImageListSpec(const std::string& spec);
+
 /// Corners of one image, pixels (OpenCV convention: the centre of pixel (0, 0) is at (0, 0)).
 using Corners = std::vector<cv::Point2f>;
 

@@ -1,15 +1,18 @@
 // tricam — recordings (format in recording.h).
 #include <tricam/devices/recording.h>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -18,7 +21,9 @@ namespace tricam {
 
 namespace {
 
-const char* kMagic = "# tricam recording 1";
+// Version 2 appends a CRC-32 of the planes to NNNNNN_xyz.bin; version 1 (no CRC) is still read.
+const char* kMagic = "# tricam recording 2";
+const char* kMagicV1 = "# tricam recording 1";
 
 std::string frameName(std::uint64_t index, const std::string& what) {
   char buf[32];
@@ -54,6 +59,35 @@ void commit(const std::string& tmp, const std::string& final_path) {
     throw RecordingError(final_path + ": cannot rename from " + tmp + " (" + std::strerror(errno) + ")");
 }
 
+/// CRC-32 (IEEE 802.3, as zlib's crc32) of `n` bytes, continuing from `crc`.
+std::uint32_t crc32(std::uint32_t crc, const void* data, std::size_t n) {
+  static const auto table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  const auto* p = static_cast<const unsigned char*>(data);
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+/// Reads an image; a file OpenCV cannot decode (or throws on) is reported as unreadable, naming the file.
+cv::Mat readImage(const std::string& path, int flags) {
+  cv::Mat m;
+  try {
+    m = cv::imread(path, flags);
+  } catch (const cv::Exception& e) {
+    throw RecordingError(path + ": unreadable (" + e.err + ")");
+  }
+  if (m.empty()) throw RecordingError(path + (exists(path) ? ": unreadable (damaged or not an image)" : ": missing"));
+  return m;
+}
+
 void writePng(const std::string& dir, const std::string& name, const cv::Mat& m) {
   const std::string tmp = dir + "/.tmp_" + name, path = dir + "/" + name;
   if (!cv::imwrite(tmp, m)) throw RecordingError(path + ": cannot write the image");
@@ -74,7 +108,8 @@ RecordingWriter::RecordingWriter(const std::string& dir, const Rig& rig) : dir_(
   if (exists(dir + "/index.csv"))
     throw RecordingError(dir + ": already holds a recording (index.csv); choose a new directory");
   makeDirs(dir);
-  rig_.save(dir + "/rig.yaml");
+  rig_.save(dir + "/.tmp_rig.yaml");
+  commit(dir + "/.tmp_rig.yaml", dir + "/rig.yaml");
   index_.open(dir + "/index.csv", std::ios::out | std::ios::trunc);
   if (!index_) throw RecordingError(dir + "/index.csv: cannot create the index");
   index_ << kMagic << "\n# frame,tof_timestamp,range_m";
@@ -99,8 +134,13 @@ void RecordingWriter::write(const RawFrameSet& set) {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw RecordingError(dir_ + "/" + name + ": cannot create (" + std::strerror(errno) + ")");
     const std::size_t n = t.size();
+    std::uint32_t crc = crc32(0, t.x.data(), n * sizeof(float));
+    crc = crc32(crc, t.y.data(), n * sizeof(float));
+    crc = crc32(crc, t.z.data(), n * sizeof(float));
+    const unsigned char trailer[4] = {static_cast<unsigned char>(crc), static_cast<unsigned char>(crc >> 8),
+                                      static_cast<unsigned char>(crc >> 16), static_cast<unsigned char>(crc >> 24)};
     const bool ok = std::fwrite(t.x.data(), sizeof(float), n, f) == n && std::fwrite(t.y.data(), sizeof(float), n, f) == n &&
-                    std::fwrite(t.z.data(), sizeof(float), n, f) == n;
+                    std::fwrite(t.z.data(), sizeof(float), n, f) == n && std::fwrite(trailer, 1, 4, f) == 4;
     if (std::fclose(f) != 0 || !ok) throw RecordingError(dir_ + "/" + name + ": write failed");
     commit(tmp, dir_ + "/" + name);
   }
@@ -142,11 +182,25 @@ RecordingReader::RecordingReader(const std::string& dir, bool preload) : dir_(di
   };
   std::string line;
   bool complete = false;
-  if (!nextLine(line, complete) || line != kMagic)
+  if (!nextLine(line, complete) || !complete || (line != kMagic && line != kMagicV1))
     throw RecordingError(dir + "/index.csv: line 1: expected '" + std::string(kMagic) + "'");
-  if (!nextLine(line, complete) || line.rfind("# frame,tof_timestamp,range_m", 0) != 0)
-    throw RecordingError(dir + "/index.csv: line 2: expected the column header '# frame,tof_timestamp,range_m,…'");
+  xyz_crc_ = line == kMagic;
+  const std::string columns = "# frame,tof_timestamp,range_m";
+  if (!nextLine(line, complete) || !complete || line.rfind(columns, 0) != 0)
+    throw RecordingError(dir + "/index.csv: line 2: expected the column header '" + columns + ",…'");
+  {
+    // The rig's cameras must be the ones the index has columns for (a rig.yaml cut short lists fewer).
+    std::string expected, listed;
+    for (const auto& c : rig_.cameras) {
+      expected += "," + c.name + "_timestamp";
+      listed += (listed.empty() ? "" : ", ") + c.name;
+    }
+    if (line.substr(columns.size()) != expected)
+      throw RecordingError(dir + "/index.csv: line 2: the columns '" + line.substr(columns.size() + 1) +
+                           "' do not match the cameras of " + dir + "/rig.yaml (" + listed + ")");
+  }
   const std::size_t fields = 3 + rig_.cameras.size();
+  std::set<std::uint64_t> listed;
   while (nextLine(line, complete)) {
     if (line.empty() && complete) continue;
     std::vector<std::string> parts;
@@ -173,7 +227,35 @@ RecordingReader::RecordingReader(const std::string& dir, bool preload) : dir_(di
                 std::to_string(entries_.size());
       break;
     }
+    if (!entries_.empty() && e.index <= entries_.back().index) {
+      damage_ = dir + "/index.csv: line " + std::to_string(line_no) + ": frame set " + std::to_string(e.index) +
+                (listed.count(e.index) ? " is listed twice" : " comes after frame set " + std::to_string(entries_.back().index) +
+                                                                   " (out of order)") +
+                "; playback stops after frame set " + std::to_string(entries_.size());
+      break;
+    }
+    listed.insert(e.index);
     entries_.push_back(std::move(e));
+  }
+  if (damage_.empty()) {
+    // Files of a frame set after the index's last line (or half-written ones) mean the recording was cut off
+    // while that set was being written.
+    std::set<std::string> later;
+    if (DIR* d = ::opendir(dir.c_str())) {
+      while (const dirent* ent = ::readdir(d)) {
+        const std::string name = ent->d_name;
+        const bool tmp = name.rfind(".tmp_", 0) == 0;
+        const std::string base = tmp ? name.substr(5) : name;
+        if (base.size() < 8 || base[6] != '_' || base.find_first_not_of("0123456789") != 6) continue;
+        if (tmp || entries_.empty() || std::stoull(base.substr(0, 6)) > entries_.back().index) later.insert(name);
+      }
+      ::closedir(d);
+    }
+    if (!later.empty())
+      damage_ = dir + "/" + *later.begin() + ": " +
+                (later.begin()->rfind(".tmp_", 0) == 0 ? "a half-written file" : "a frame set's file with no line in index.csv") +
+                (later.size() > 1 ? " (and " + std::to_string(later.size() - 1) + " more)" : "") +
+                ": the recording was cut off while writing; playback stops after frame set " + std::to_string(entries_.size());
   }
   if (preload) {
     cache_.resize(entries_.size());
@@ -199,8 +281,7 @@ RawFrameSet::ConstPtr RecordingReader::decode(const Entry& e) const {
   tof->range_m = e.range_m;
   auto read16 = [&](const std::string& what, AlignedVector<std::uint16_t>& dst) {
     const std::string path = dir_ + "/" + frameName(e.index, what);
-    const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw RecordingError(path + ": missing or unreadable");
+    const cv::Mat m = readImage(path, cv::IMREAD_UNCHANGED);
     if (m.type() != CV_16UC1 || m.cols != w || m.rows != h)
       throw RecordingError(path + ": expected a " + std::to_string(w) + "x" + std::to_string(h) + " 16-bit image");
     std::memcpy(dst.data(), m.ptr<std::uint16_t>(0), dst.size() * sizeof(std::uint16_t));
@@ -211,12 +292,25 @@ RawFrameSet::ConstPtr RecordingReader::decode(const Entry& e) const {
   {
     const std::string path = dir_ + "/" + frameName(e.index, "xyz.bin");
     std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw RecordingError(path + ": missing or unreadable");
+    if (!f) throw RecordingError(path + (exists(path) ? ": unreadable" : ": missing"));
     const std::size_t n = tof->size();
-    const bool ok = std::fread(tof->x.data(), sizeof(float), n, f) == n && std::fread(tof->y.data(), sizeof(float), n, f) == n &&
-                    std::fread(tof->z.data(), sizeof(float), n, f) == n;
+    const std::size_t expected = 3 * n * sizeof(float) + (xyz_crc_ ? 4 : 0);
+    unsigned char trailer[4] = {0, 0, 0, 0};
+    bool ok = std::fread(tof->x.data(), sizeof(float), n, f) == n && std::fread(tof->y.data(), sizeof(float), n, f) == n &&
+              std::fread(tof->z.data(), sizeof(float), n, f) == n && (!xyz_crc_ || std::fread(trailer, 1, 4, f) == 4);
+    const bool longer = ok && std::fgetc(f) != EOF;
     std::fclose(f);
-    if (!ok) throw RecordingError(path + ": truncated (expected " + std::to_string(3 * n * sizeof(float)) + " bytes)");
+    if (!ok || longer)
+      throw RecordingError(path + ": " + (ok ? "longer" : "shorter") + " than the " + std::to_string(expected) +
+                           " bytes of " + std::to_string(w) + "x" + std::to_string(h) + " x, y, z planes" +
+                           (xyz_crc_ ? " and their CRC-32" : ""));
+    if (xyz_crc_) {
+      std::uint32_t crc = crc32(0, tof->x.data(), n * sizeof(float));
+      crc = crc32(crc, tof->y.data(), n * sizeof(float));
+      crc = crc32(crc, tof->z.data(), n * sizeof(float));
+      const std::uint32_t stored = trailer[0] | trailer[1] << 8 | trailer[2] << 16 | static_cast<std::uint32_t>(trailer[3]) << 24;
+      if (crc != stored) throw RecordingError(path + ": damaged (the planes' CRC-32 does not match the stored one)");
+    }
   }
   set->tof = tof;
   set->images.resize(rig_.cameras.size());
@@ -224,8 +318,7 @@ RawFrameSet::ConstPtr RecordingReader::decode(const Entry& e) const {
   for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
     if (!std::isfinite(e.image_timestamps[c])) continue;
     const std::string path = dir_ + "/" + frameName(e.index, rig_.cameras[c].name + ".png");
-    cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
-    if (m.empty()) throw RecordingError(path + ": missing or unreadable");
+    cv::Mat m = readImage(path, cv::IMREAD_COLOR);
     if (m.cols != rig_.cameras[c].model.width || m.rows != rig_.cameras[c].model.height)
       throw RecordingError(path + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", the rig expects " +
                            std::to_string(rig_.cameras[c].model.width) + "x" + std::to_string(rig_.cameras[c].model.height));

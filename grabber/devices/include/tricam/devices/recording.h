@@ -2,18 +2,20 @@
 //
 // A recording is a directory:
 //   rig.yaml                 the rig calibration (Rig::save)
-//   index.csv                "# tricam recording 1" then "# frame,tof_timestamp,range_m,<camera>_timestamp…"
+//   index.csv                "# tricam recording 2" then "# frame,tof_timestamp,range_m,<camera>_timestamp…"
 //                            then one line per complete frame set: index, ToF stamp, range, one stamp per camera
 //                            ("nan" where a camera delivered no image for that set)
 //   NNNNNN_distance.png      16-bit PNG, the SR4000's raw distance
 //   NNNNNN_amplitude.png     16-bit PNG, raw amplitude (value << 2, bit 15 = saturated)
 //   NNNNNN_confidence.png    16-bit PNG
 //   NNNNNN_xyz.bin           x, y, z planes of float32 little-endian (width × height each): the device's points,
-//                            bit-exact (they cannot be recomputed from distance for real hardware)
+//                            bit-exact (they cannot be recomputed from distance for real hardware), then the
+//                            CRC-32 of the three planes (4 bytes, little-endian; absent in version 1 recordings)
 //   NNNNNN_<camera>.png      8-bit BGR PNG per colour camera present in the set
-// Crash safety: every file of a set is written to a temporary name, flushed and renamed, and only then is the
-// set's index line appended and flushed. A recording cut off mid-write therefore plays back up to its last
-// complete frame set; the reader reports where and why it stopped.
+// Crash safety: rig.yaml and every file of a set are written to a temporary name, flushed and renamed, and only
+// then is the set's index line appended and flushed. A recording cut off mid-write therefore plays back up to
+// its last complete frame set; the reader reports where and why it stopped (a truncated or out-of-order index
+// line, files of a set the index does not list, a damaged file).
 #pragma once
 #include <cstdint>
 #include <fstream>
@@ -66,7 +68,8 @@ class RecordingWriter {
 class RecordingReader {
  public:
   /// Reads rig.yaml and index.csv. Throws RecordingError naming the file when the rig or the index header is
-  /// missing or malformed. A damaged tail (a truncated index line) is not an error here: frames() stops
+  /// missing or malformed, or the header's cameras are not the rig's. A damaged tail (a truncated, repeated
+  /// or out-of-order index line, files of a set the index does not list) is not an error here: frames() stops
   /// before it and damage() says what was found.
   explicit RecordingReader(const std::string& dir, bool preload = false);
   const Rig& rig() const { return rig_; }
@@ -92,6 +95,7 @@ class RecordingReader {
   std::vector<Entry> entries_;
   std::vector<RawFrameSet::ConstPtr> cache_;
   std::string damage_;
+  bool xyz_crc_ = true;  ///< the xyz files end with a CRC-32 (version 2)
 };
 
 }  // namespace tricam

@@ -1,9 +1,13 @@
 # The grabber: synchronisation, recording and playback, the pcl::Grabber, hardware devices' error paths.
-add_executable(tricam-test-grabber test_synchronizer.cpp test_recording.cpp test_grabber.cpp test_hardware.cpp)
+add_executable(tricam-test-grabber test_synchronizer.cpp test_recording.cpp test_damage.cpp test_grabber.cpp
+               test_hardware.cpp)
 target_link_libraries(tricam-test-grabber PRIVATE tricam_grabber tricam_devices tricam_sim tricam_core opencv_core opencv_imgcodecs
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(tricam-test-grabber PRIVATE TRICAM_DATA_DIR="${TRICAM_DATA_DIR}"
                            TRICAM_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+# The recording crash test runs tricam-grab and kills it.
+add_dependencies(tricam-test-grabber tricam-grab)
+target_compile_definitions(tricam-test-grabber PRIVATE TRICAM_GRAB="$<TARGET_FILE:tricam-grab>")
 gtest_discover_tests(tricam-test-grabber DISCOVERY_MODE PRE_TEST)
 
 # A stand-in libMesaSR (our own code, no MESA material) for the SR4000 binding and capture path, and a copy

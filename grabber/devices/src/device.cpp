@@ -22,6 +22,23 @@ std::string findDataFile(const std::string& relative) {
   throw DeviceError("tricam data file '" + relative + "' not found (tried " + tried + "; set TRICAM_DATA_DIR)");
 }
 
+std::thread startCaptureThread(const std::string& device, int stream, const DeviceCallbacks& callbacks,
+                               std::function<void()> loop) {
+  return std::thread([device, stream, callbacks, loop = std::move(loop)] {
+    std::string failure;
+    try {
+      loop();
+      return;
+    } catch (const std::exception& e) {
+      failure = e.what();
+    } catch (...) {
+      failure = "unknown exception";
+    }
+    if (callbacks.error) callbacks.error(stream, device + ": capture failed: " + failure);
+    if (callbacks.end) callbacks.end();
+  });
+}
+
 std::string defaultScenePath() { return findDataFile("scenes/paper_fig7.yaml"); }
 
 }  // namespace tricam

@@ -79,7 +79,7 @@ class OpenCvCameraDevice final : public Device {
     }
     ended_ = false;
     running_ = true;
-    capture_ = std::thread([this] { captureLoop(); });
+    capture_ = startCaptureThread(name(), stream_, callbacks_, [this] { captureLoop(); });
   }
 
   void stop() noexcept override {

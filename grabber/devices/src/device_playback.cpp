@@ -55,7 +55,7 @@ class PlaybackDevice : public Device {
       stop_ = false;
       triggers_ = 0;
     }
-    thread_ = std::thread([this, cb] { run(cb); });
+    thread_ = startCaptureThread(name(), 0, cb, [this, cb] { run(cb); });
   }
   void stop() noexcept override {
     std::lock_guard<std::mutex> control(control_);

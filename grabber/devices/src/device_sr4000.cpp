@@ -345,7 +345,7 @@ class Sr4000Device final : public Device {
     dead_ = false;
     running_ = true;
     if (usb_) usb_->watch([this](const UsbPort& p) { onUnplug(p); });
-    capture_ = std::thread([this] { captureLoop(); });
+    capture_ = startCaptureThread(name(), 0, callbacks_, [this] { captureLoop(); });
   }
 
   void stop() noexcept override {

@@ -42,7 +42,7 @@ class VirtualDevice : public Device {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
     stop_ = false;
-    thread_ = std::thread([this, cb] { run(cb); });
+    thread_ = startCaptureThread(name(), 0, cb, [this, cb] { run(cb); });
   }
   void stop() noexcept override {
     stop_ = true;

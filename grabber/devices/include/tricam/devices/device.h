@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -64,6 +65,12 @@ class Device {
   /// the grabber then applies back-pressure rather than dropping.
   virtual bool blocking() const { return false; }
 };
+
+/** \brief Starts a device's capture thread running `loop`. An exception escaping `loop` would end the process
+ * (std::terminate); here it is reported as callbacks.error(stream, "<device>: capture failed: <what>") followed by
+ * callbacks.end(): the device delivers no more. Every device starts its threads through this. */
+std::thread startCaptureThread(const std::string& device, int stream, const DeviceCallbacks& callbacks,
+                               std::function<void()> loop);
 
 /** \brief The rig calibration plus how to reach its hardware: the rig YAML may carry a `devices` node:
  * \code

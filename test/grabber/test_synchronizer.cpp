@@ -88,4 +88,24 @@ TEST(Synchronizer, PendingTofFramesAreBounded) {
   EXPECT_EQ(s.received()[0], 10u);
 }
 
+TEST(Synchronizer, RepeatedAndLateTimestampsAreDroppedALargeStepBackRestartsTheClock) {
+  using A = Synchronizer::Arrival;
+  Synchronizer s(1, 0.005);
+  std::vector<MatchedSet> out;
+  EXPECT_EQ(s.push(frame(0, 10.0, 0), 0, out), A::kAccepted);
+  EXPECT_EQ(s.push(frame(0, 10.0, 1), 0, out), A::kRepeated);
+  EXPECT_EQ(s.push(frame(0, 9.5, 2), 0, out), A::kLate);
+  EXPECT_EQ(s.last(0), 10.0);
+  EXPECT_EQ(s.dropped()[0], 2u);
+  EXPECT_EQ(s.push(frame(1, 10.0, 0), 0, out), A::kAccepted);
+  ASSERT_EQ(out.size(), 1u);
+  // Both clocks start over: the frames after the step pair again.
+  EXPECT_EQ(s.push(frame(0, 2.0, 3), 0, out), A::kRestarted);
+  EXPECT_EQ(s.last(0), 2.0);
+  EXPECT_EQ(s.push(frame(1, 2.001, 1), 0, out), A::kRestarted);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].tof.sequence, 3u);
+  EXPECT_EQ(out[1].images[0].sequence, 1u);
+}
+
 }  // namespace

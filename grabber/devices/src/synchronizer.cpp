@@ -16,18 +16,29 @@ Synchronizer::Synchronizer(int colour_streams, double tolerance, std::size_t max
       dropped_(static_cast<std::size_t>(colour_streams) + 1, 0),
       last_(static_cast<std::size_t>(colour_streams) + 1, -std::numeric_limits<double>::infinity()) {}
 
-void Synchronizer::push(StreamFrame&& frame, double now, std::vector<MatchedSet>& out) {
+Synchronizer::Arrival Synchronizer::push(StreamFrame&& frame, double now, std::vector<MatchedSet>& out) {
   const int s = frame.stream;
-  if (s < 0 || s > colour_) return;
+  if (s < 0 || s > colour_) return Arrival::kAccepted;
   ++received_[s];
   auto& q = pending_[s];
   if (!alive_[s]) {  // a stream declared dead that comes back is taken again
     alive_[s] = true;
   }
-  // Frames arrive in time order per stream; one that goes back in time is late.
-  if (frame.timestamp < last_[s]) {
+  // Frames arrive in time order per stream: one that repeats the previous timestamp or goes back a little is
+  // dropped; a large step back is the device's clock starting over, which later frames follow.
+  Arrival arrival = Arrival::kAccepted;
+  if (frame.timestamp == last_[s]) {
     ++dropped_[s];
-    return;
+    return Arrival::kRepeated;
+  }
+  if (frame.timestamp < last_[s]) {
+    if (frame.timestamp >= last_[s] - kClockRestart) {
+      ++dropped_[s];
+      return Arrival::kLate;
+    }
+    dropped_[s] += q.size();
+    q.clear();
+    arrival = Arrival::kRestarted;
   }
   last_[s] = frame.timestamp;
   q.push_back(std::move(frame));
@@ -37,6 +48,7 @@ void Synchronizer::push(StreamFrame&& frame, double now, std::vector<MatchedSet>
     ++dropped_[s];
   }
   drain(now, out);
+  return arrival;
 }
 
 void Synchronizer::markDead(int stream, double now, std::vector<MatchedSet>& out) {

@@ -22,9 +22,21 @@ struct MatchedSet {
  * oldest is dropped. Every drop is counted per stream. A dead stream is no longer waited for. */
 class Synchronizer {
  public:
+  /// What push() did with a frame whose timestamp is not after its stream's previous one.
+  enum class Arrival {
+    kAccepted,
+    kRepeated,   ///< the same timestamp as the stream's previous frame: dropped
+    kLate,       ///< before the previous frame's, by up to kClockRestart (out of order): dropped
+    kRestarted,  ///< before the previous frame's by more than kClockRestart: the stream's clock restarted
+                 ///< (device reset); its pending frames are dropped and pairing continues on the new clock
+  };
+  static constexpr double kClockRestart = 1.0;  ///< seconds
+
   Synchronizer(int colour_streams, double tolerance, std::size_t max_pending = 8);
   /// Adds a frame (stream 0 = ToF, c + 1 = colour camera c); appends completed sets to `out`.
-  void push(StreamFrame&& frame, double now, std::vector<MatchedSet>& out);
+  Arrival push(StreamFrame&& frame, double now, std::vector<MatchedSet>& out);
+  /// The newest timestamp accepted on `stream` (−∞ before its first frame).
+  double last(int stream) const { return last_[stream]; }
   /// Stream `s` (≥ 1) delivers no more: pending sets no longer wait for it. May complete sets.
   void markDead(int stream, double now, std::vector<MatchedSet>& out);
   bool alive(int stream) const { return alive_[stream]; }

@@ -151,9 +151,13 @@ void TricamGrabber::init(std::vector<std::unique_ptr<Device>> devices, const Rig
     throw ioError(e.what());
   }
   if (devices_.empty()) throw ioError("no devices");
-  for (const auto& d : devices_) {
+  stream_device_.assign(rig_.cameras.size() + 1, -1);
+  for (std::size_t i = 0; i < devices_.size(); ++i) {
+    const auto& d = devices_[i];
     name_ += (name_.empty() ? "" : "+") + d->name();
     blocking_ = blocking_ || d->blocking();
+    for (int s : d->streams())
+      if (s >= 0 && s < static_cast<int>(stream_device_.size()) && stream_device_[s] < 0) stream_device_[s] = static_cast<int>(i);
   }
   pending_fusion_ = options_.fusion;
   fuser_->allocate(fused_);
@@ -198,15 +202,28 @@ void TricamGrabber::start() {
   stopping_ = false;
   tof_dead_ = false;
   ended_ = 0;
+  const std::size_t streams = rig_.cameras.size() + 1;
+  live_.clear();
+  for (const auto& d : devices_) live_.push_back(!d->blocking() && d->framesPerSecond() > 0);
+  device_ended_.assign(devices_.size(), false);
+  const double now = nowSeconds();
+  last_arrival_.assign(streams, now);
+  stalled_.assign(streams, false);
+  stamp_reported_.assign(streams, -1e300);
+  next_stall_check_ = now;
+  bad_size_.assign(rig_.cameras.size(), {0, 0});
+  no_depth_reported_ = false;
   running_ = true;
   fusion_thread_ = std::thread([this] { run(); });
   lock.unlock();
-  DeviceCallbacks cb;
-  cb.frame = [this](StreamFrame&& f) { onFrame(std::move(f)); };
-  cb.error = [this](int s, const std::string& m) { onError(s, m); };
-  cb.end = [this] { onEnd(); };
   try {
-    for (auto& d : devices_) d->start(cb);
+    for (std::size_t i = 0; i < devices_.size(); ++i) {
+      DeviceCallbacks cb;
+      cb.frame = [this](StreamFrame&& f) { onFrame(std::move(f)); };
+      cb.error = [this](int s, const std::string& m) { onError(s, m); };
+      cb.end = [this, i] { onEnd(i); };
+      devices_[i]->start(cb);
+    }
   } catch (const std::exception& e) {
     stop();
     throw ioError(e.what());
@@ -273,12 +290,65 @@ GrabberStats TricamGrabber::stats() const {
 // ---------------------------------------------------------------------------------------------------------
 // Device threads
 // ---------------------------------------------------------------------------------------------------------
+std::string TricamGrabber::streamName(int stream) const {
+  const std::string n = stream >= 0 && stream < static_cast<int>(stats_.streams.size()) ? stats_.streams[stream]
+                                                                                       : std::to_string(stream);
+  const int d = stream >= 0 && stream < static_cast<int>(stream_device_.size()) ? stream_device_[stream] : -1;
+  return (d >= 0 ? devices_[d]->name() + ": " : std::string()) + "stream " + n;
+}
+
+void TricamGrabber::report(const std::string& message) {
+  ++stats_.errors;
+  errors_.push_back(message);
+  work_cv_.notify_one();
+}
+
 void TricamGrabber::onFrame(StreamFrame&& f) {
   std::unique_lock<std::mutex> lock(mutex_);
   if (!running_ || !sync_) return;
+  const int s = f.stream;
+  const bool known = s >= 0 && s < static_cast<int>(last_arrival_.size());
+  const double now = nowSeconds(), t = f.timestamp, previous = known ? sync_->last(s) : 0;
+  if (known) {
+    last_arrival_[s] = now;
+    stalled_[s] = false;
+  }
   std::vector<MatchedSet> ready;
-  sync_->push(std::move(f), nowSeconds(), ready);
+  const Synchronizer::Arrival arrival = sync_->push(std::move(f), now, ready);
+  // A device whose clock misbehaves on every frame is reported at most once a second per stream.
+  if (arrival != Synchronizer::Arrival::kAccepted && known && now - stamp_reported_[s] >= 1.0) {
+    stamp_reported_[s] = now;
+    char what[160];
+    if (arrival == Synchronizer::Arrival::kRepeated)
+      std::snprintf(what, sizeof what, "frame timestamp %.4f s repeats the previous frame's; frame dropped", t);
+    else if (arrival == Synchronizer::Arrival::kLate)
+      std::snprintf(what, sizeof what, "frame timestamp %.4f s is before the previous frame's %.4f s (out of order); frame dropped",
+                    t, previous);
+    else
+      std::snprintf(what, sizeof what, "frame timestamp jumped back from %.4f s to %.4f s; the stream's clock restarted",
+                    previous, t);
+    report(streamName(s) + ": " + what);
+  }
   enqueue(ready, lock);
+}
+
+void TricamGrabber::checkStalls(double now) {
+  if (!(options_.stall_timeout > 0) || !sync_) return;
+  for (std::size_t i = 0; i < devices_.size(); ++i) {
+    if (!live_[i] || device_ended_[i]) continue;
+    std::string names;
+    for (std::size_t s = 0; s < stream_device_.size(); ++s) {
+      if (stream_device_[s] != static_cast<int>(i) || stalled_[s]) continue;
+      if (s == 0 ? tof_dead_ : !sync_->alive(static_cast<int>(s))) continue;
+      if (now - last_arrival_[s] <= options_.stall_timeout) continue;
+      stalled_[s] = true;
+      names += (names.empty() ? "" : ", ") + stats_.streams[s];
+    }
+    if (names.empty()) continue;
+    char secs[32];
+    std::snprintf(secs, sizeof secs, "%.1f", options_.stall_timeout);
+    report(devices_[i]->name() + ": no frame for " + secs + " s on stream " + names + " (stalled)");
+  }
 }
 
 void TricamGrabber::enqueue(std::vector<MatchedSet>& ready, std::unique_lock<std::mutex>& lock) {
@@ -314,9 +384,18 @@ void TricamGrabber::onError(int stream, const std::string& message) {
   work_cv_.notify_one();
 }
 
-void TricamGrabber::onEnd() {
-  std::lock_guard<std::mutex> lock(mutex_);
+void TricamGrabber::onEnd(std::size_t device) {
+  std::unique_lock<std::mutex> lock(mutex_);
   ++ended_;
+  device_ended_[device] = true;
+  // Its streams deliver no more: without the ToF nothing can be fused; colour streams are no longer waited for.
+  std::vector<MatchedSet> ready;
+  for (std::size_t s = 0; s < stream_device_.size(); ++s) {
+    if (stream_device_[s] != static_cast<int>(device)) continue;
+    if (s == 0) tof_dead_ = true;
+    else if (sync_) sync_->markDead(static_cast<int>(s), nowSeconds(), ready);
+  }
+  enqueue(ready, lock);
   work_cv_.notify_one();
 }
 
@@ -326,9 +405,22 @@ void TricamGrabber::onEnd() {
 void TricamGrabber::run() {
   for (;;) {
     std::unique_lock<std::mutex> lock(mutex_);
-    work_cv_.wait(lock, [&] {
+    auto pending = [&] {
       return stopping_ || !queue_.empty() || !errors_.empty() || tof_dead_ || ended_ >= devices_.size();
-    });
+    };
+    // Stalled streams are looked for every 100 ms, busy or idle.
+    for (;;) {
+      const double now = nowSeconds();
+      if (now >= next_stall_check_) {
+        checkStalls(now);
+        next_stall_check_ = now + 0.1;
+      }
+      if (pending()) break;
+      if (options_.stall_timeout > 0)
+        work_cv_.wait_for(lock, std::chrono::duration<double>(next_stall_check_ - now));
+      else
+        work_cv_.wait(lock);
+    }
     if (stopping_) return;
     if (!errors_.empty()) {
       const std::string msg = std::move(errors_.front());
@@ -356,23 +448,54 @@ void TricamGrabber::run() {
 void TricamGrabber::process(MatchedSet& set) {
   const TofImage& tof = *set.tof.tof;
   const XyzView xyz = tof.xyzView();
+  const std::uint64_t index = next_index_++;
+  auto fault = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    report("frame set " + std::to_string(index) + ": " + what);
+  };
   std::vector<ImageView> images(rig_.cameras.size());
   std::vector<int> sizes{tof.width, tof.height};
   for (std::size_t c = 0; c < images.size(); ++c) {
-    const auto& img = set.images[c].image;
+    auto& img = set.images[c].image;
+    const CameraModel& m = rig_.cameras[c].model;
+    if (img && (img->cols != m.width || img->rows != m.height)) {
+      // A camera that changed its resolution: fused without (and kept out of the raw set, which a recording
+      // could not play back) until it delivers its calibrated size again; reported once per change.
+      if (bad_size_[c] != std::make_pair(img->cols, img->rows)) {
+        bad_size_[c] = {img->cols, img->rows};
+        fault(streamName(static_cast<int>(c) + 1) + ": image is " + std::to_string(img->cols) + "x" +
+              std::to_string(img->rows) + ", the calibration of camera '" + rig_.cameras[c].name + "' expects " +
+              std::to_string(m.width) + "x" + std::to_string(m.height) + "; fusing without it until it does");
+      }
+      img.reset();
+    } else if (img) {
+      bad_size_[c] = {0, 0};
+    }
     if (img) images[c] = imageView(*img);
     sizes.push_back(images[c].data ? images[c].width * 100000 + images[c].height * 10 + images[c].channels : 0);
   }
-  const std::uint64_t index = next_index_++;
+  {
+    // A ToF frame without any usable depth (lens covered, sensor fault) is delivered as it is, and reported
+    // when such frames begin.
+    std::size_t nan = 0, zero = 0;
+    bool valid = false;
+    for (std::size_t i = 0; i < tof.z.size() && !valid; ++i) {
+      const float z = tof.z[i];
+      valid = z > 0.0f && std::isfinite(z);
+      nan += std::isnan(z);
+      zero += z == 0.0f;
+    }
+    if (!valid && !no_depth_reported_)
+      fault(streamName(0) + ": no valid depth in the ToF frame (" +
+            (nan == tof.z.size() ? "every z is NaN" : zero == tof.z.size() ? "every z is 0" : "no z is finite and positive") + ")");
+    no_depth_reported_ = !valid;
+  }
   if (sizes != last_sizes_) {  // a new input configuration: check it once, not per frame
     try {
       fuser_->checkInputs(xyz, images);
       last_sizes_ = sizes;
     } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      errors_.push_back(std::string("frame set ") + std::to_string(index) + ": " + e.what());
-      ++stats_.errors;
-      work_cv_.notify_one();
+      fault(e.what());
       return;
     }
   }

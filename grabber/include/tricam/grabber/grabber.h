@@ -40,6 +40,9 @@ struct GrabberOptions {
   FusionOptions fusion;
   double sync_tolerance = 0.010;  ///< seconds between a ToF frame and its colour frames
   std::size_t queue = 4;          ///< paired sets waiting for fusion
+  /// Seconds without a frame on a stream of a live device (one that neither waits for the consumer nor is
+  /// trigger based) before the stream is reported as stalled; 0 = never.
+  double stall_timeout = 1.0;
 };
 
 /** \brief A pcl::Grabber for one ToF camera and N colour cameras.
@@ -93,7 +96,11 @@ class TricamGrabber : public pcl::Grabber {
   void init(std::vector<std::unique_ptr<Device>> devices, const Rig& rig, const Options& options);
   void onFrame(StreamFrame&& f);
   void onError(int stream, const std::string& message);
-  void onEnd();
+  void onEnd(std::size_t device);
+  /// Queues a fault for the error signal (mutex_ held).
+  void report(const std::string& message);
+  void checkStalls(double now);
+  std::string streamName(int stream) const;
   void enqueue(std::vector<MatchedSet>& ready, std::unique_lock<std::mutex>& lock);
   void run();
   void process(MatchedSet& set);
@@ -119,6 +126,12 @@ class TricamGrabber : public pcl::Grabber {
   std::atomic<bool> running_{false};
   bool stopping_ = false, tof_dead_ = false;
   std::size_t ended_ = 0;
+  std::vector<int> stream_device_;       ///< per stream: the device delivering it (−1: none)
+  std::vector<bool> live_, device_ended_;  ///< per device: checked for stalls; has ended
+  std::vector<double> last_arrival_;     ///< per stream: steady-clock seconds of its last frame (or of start())
+  std::vector<bool> stalled_;            ///< per stream: reported stalled, no frame since
+  std::vector<double> stamp_reported_;   ///< per stream: when a timestamp fault was last reported
+  double next_stall_check_ = 0;
   FusionOptions pending_fusion_;
   bool fusion_changed_ = false;
   GrabberStats stats_;
@@ -133,6 +146,8 @@ class TricamGrabber : public pcl::Grabber {
   FusedFrame fused_;
   std::vector<float> amplitude_, confidence_;
   std::vector<int> last_sizes_;
+  std::vector<std::pair<int, int>> bad_size_;  ///< per camera: the wrong image size last reported ({0, 0}: none)
+  bool no_depth_reported_ = false;
 };
 
 }  // namespace tricam

@@ -1,6 +1,6 @@
 # The grabber: synchronisation, recording and playback, the pcl::Grabber, hardware devices' error paths.
 add_executable(tricam-test-grabber test_synchronizer.cpp test_recording.cpp test_damage.cpp test_grabber.cpp
-               test_hardware.cpp)
+               test_device_faults.cpp test_hardware.cpp)
 target_link_libraries(tricam-test-grabber PRIVATE tricam_grabber tricam_devices tricam_sim tricam_core opencv_core opencv_imgcodecs
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(tricam-test-grabber PRIVATE TRICAM_DATA_DIR="${TRICAM_DATA_DIR}"

@@ -106,6 +106,27 @@ TEST(Recording, NeverOverwritesARecording) {
   }
 }
 
+TEST(Recording, WriterRefusesAnIndexThatDoesNotIncrease) {
+  const Rig rig = Rig::load(kData + "/rigs/tricam.yaml");
+  const std::string dir = freshDir("order");
+  RecordingWriter w(dir, rig);
+  w.write(makeSet(rig, 3));
+  for (std::uint64_t k : {3u, 2u}) {
+    try {
+      w.write(makeSet(rig, k));
+      FAIL() << "frame set " << k << " after 3 must be refused";
+    } catch (const RecordingError& e) {
+      EXPECT_NE(std::string(e.what()).find("frame set " + std::to_string(k) + " after frame set 3"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(w.written(), 1u);
+  w.write(makeSet(rig, 5));
+  RecordingReader r(dir);
+  ASSERT_EQ(r.frames(), 2u);
+  EXPECT_TRUE(r.damage().empty()) << r.damage();
+}
+
 TEST(Recording, CutOffIndexPlaysUpToTheLastCompleteSet) {
   const Rig rig = Rig::load(kData + "/rigs/tricam.yaml");
   const std::string dir = freshDir("cut");

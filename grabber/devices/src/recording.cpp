@@ -120,6 +120,10 @@ RecordingWriter::RecordingWriter(const std::string& dir, const Rig& rig) : dir_(
 
 void RecordingWriter::write(const RawFrameSet& set) {
   if (!set.tof) throw RecordingError(dir_ + ": frame set " + std::to_string(set.index) + " has no ToF frame");
+  // The reader stops at an index that does not increase, and its files would replace recorded ones.
+  if (written_ > 0 && set.index <= last_index_)
+    throw RecordingError(dir_ + ": frame set " + std::to_string(set.index) + " after frame set " +
+                         std::to_string(last_index_) + ": the indices of a recording must increase");
   const TofImage& t = *set.tof;
   if (t.width != rig_.tof.width || t.height != rig_.tof.height)
     throw RecordingError(dir_ + ": frame set " + std::to_string(set.index) + ": ToF frame is " + std::to_string(t.width) +
@@ -158,6 +162,7 @@ void RecordingWriter::write(const RawFrameSet& set) {
   index_.flush();
   if (!index_) throw RecordingError(dir_ + "/index.csv: write failed");
   ++written_;
+  last_index_ = set.index;
 }
 
 // ---------------------------------------------------------------------------------------------------------

@@ -53,6 +53,7 @@ class RecordingWriter {
   /// Creates `dir` (and parents) if needed and writes rig.yaml and the index header. Throws RecordingError
   /// if `dir` already holds a recording (nothing recorded is ever overwritten).
   RecordingWriter(const std::string& dir, const Rig& rig);
+  /// Writes a frame set; its index must be greater than the previous set's (throws RecordingError otherwise).
   void write(const RawFrameSet& set);
   std::size_t written() const { return written_; }
   const std::string& directory() const { return dir_; }
@@ -62,6 +63,7 @@ class RecordingWriter {
   Rig rig_;
   std::ofstream index_;
   std::size_t written_ = 0;
+  std::uint64_t last_index_ = 0;
 };
 
 /// Reads a recording; frame sets are decoded on demand (or all at open with `preload`).

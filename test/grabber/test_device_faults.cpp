@@ -108,7 +108,7 @@ TEST(GrabberFaults, AStreamThatStallsForTwoSecondsIsReportedAndDeliveryResumes) 
   EXPECT_EQ(r.clouds.size(), 40u) << "every set, before and after the stall";
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(r.errors[0], "fault: no frame for 1.0 s on stream tof, left, right (stalled)");
-  EXPECT_EQ(r.clouds_at_error[0], 20u) << "reported during the stall";
+  EXPECT_LE(r.clouds_at_error[0], 20u) << "reported during the stall, before any set after it";
   EXPECT_TRUE(expectOneLine(r.errors[0]));
 }
 

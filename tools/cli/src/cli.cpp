@@ -1,15 +1,25 @@
 #include <tricam/cli/cli.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
-#include <filesystem>
-#include <system_error>
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
+#include <iostream>
+#include <regex>
 #include <sstream>
+#include <system_error>
 
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <pcl/console/print.h>
 
 namespace tricam::cli {
 
@@ -70,8 +80,11 @@ int Args::getInt(const std::string& name, int def) const {
   if (!has(name)) return def;
   const std::string s = get(name);
   char* end = nullptr;
+  errno = 0;
   const long v = std::strtol(s.c_str(), &end, 10);
   if (s.empty() || *end != '\0') throw UsageError("--" + name + ": expected an integer, got '" + s + "'");
+  if (errno == ERANGE || v < INT_MIN || v > INT_MAX)
+    throw UsageError("--" + name + ": " + s + " is out of range");
   return static_cast<int>(v);
 }
 
@@ -179,13 +192,57 @@ void writeLinePlot(const std::string& path, const std::string& title, const std:
     cv::putText(img, s.label, cv::Point(W - R + 46, ly + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
     ly += 22;
   }
-  if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the plot");
+  ensureParentDirectory(path);
+  bool written = false;
+  try {
+    written = cv::imwrite(path, img);
+  } catch (const cv::Exception&) {  // no encoder for the extension
+    written = false;
+  }
+  if (!written) throw std::runtime_error(path + ": cannot write the plot (a PNG file name in a writable directory?)");
 }
 
 std::string errorMessage(const std::exception& e) {
-  std::string m = e.what();
-  if (m.rfind(": ", 0) == 0) m.erase(0, 2);
+  std::string m;
+  if (const auto* cv_error = dynamic_cast<const cv::Exception*>(&e)) {
+    m = "OpenCV: " + cv_error->err;
+  } else {
+    m = e.what();
+    // PCL's exceptions: "[FUNCTION ][in FILE ][@ LINE ]: message"; the function's signature may hold spaces.
+    static const std::regex located(R"(^.*?(^| )in \S+ (@ [0-9]+ )?: )");
+    std::smatch match;
+    if (std::regex_search(m, match, located)) m = match.suffix();
+    else if (m.rfind(": ", 0) == 0) m.erase(0, 2);
+  }
+  // A leading tag such as "[TricamGrabber] " or "[pcl::PCDReader::read] ".
+  if (!m.empty() && m[0] == '[') {
+    const std::size_t close = m.find("] ");
+    if (close != std::string::npos && m.find(' ') > close) m.erase(0, close + 2);
+  }
+  while (!m.empty() && (m.back() == '\n' || m.back() == '\r' || m.back() == ' ')) m.pop_back();
+  for (std::size_t i = 0; (i = m.find('\n', i)) != std::string::npos;) m.replace(i, 1, "; ");
+  if (m.empty()) m = "unexpected error";
   return m;
+}
+
+int run(const char* tool, const char* usage, const std::function<int()>& body) {
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::cerr << tool << ": " << errorMessage(e) << "\n" << usage;
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << tool << ": out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << tool << ": " << errorMessage(e) << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << tool << ": unexpected error (not a std::exception)\n";
+    return 1;
+  }
 }
 
 void ensureDirectory(const std::string& dir) {
@@ -194,6 +251,53 @@ void ensureDirectory(const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir, ec))
     throw std::runtime_error(dir + ": cannot create the output directory");
+}
+
+void ensureParentDirectory(const std::string& path) {
+  ensureDirectory(std::filesystem::path(path).parent_path().string());
+}
+
+void checkInputFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw std::runtime_error(path + ": no such file");
+  if (std::filesystem::is_directory(status)) throw std::runtime_error(path + ": a directory, not " + what);
+  if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open it");
+}
+
+void noPositional(const Args& args) {
+  if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+}
+
+QuietStderr::QuietStderr() {
+  std::fflush(stderr);
+  saved_ = ::dup(STDERR_FILENO);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (null >= 0) {
+    ::dup2(null, STDERR_FILENO);
+    ::close(null);
+  }
+}
+
+QuietStderr::~QuietStderr() {
+  std::fflush(stderr);
+  if (saved_ >= 0) {
+    ::dup2(saved_, STDERR_FILENO);
+    ::close(saved_);
+  }
+}
+
+cv::Mat readImage(const std::string& path, int flags) {
+  checkInputFile(path, "an image");
+  cv::Mat m;
+  try {
+    QuietStderr quiet;
+    m = cv::imread(path, flags);
+  } catch (const cv::Exception&) {
+    m.release();
+  }
+  if (m.empty()) throw std::runtime_error(path + ": cannot read the image (not a PNG, JPEG, TIFF, ... or damaged)");
+  return m;
 }
 
 }  // namespace tricam::cli

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <system_error>
 
 #include <opencv2/core.hpp>
 
@@ -37,6 +39,8 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 std::string openForReading(const std::string& path, const std::string& what, cv::FileStorage& fs) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return "a directory, not a " + what + " file";
   std::ifstream in(path, std::ios::binary);
   if (!in) return "cannot open the " + what + " file";
   const std::string malformed = "malformed " + what + " file: ";
@@ -64,6 +68,8 @@ std::string openForReading(const std::string& path, const std::string& what, cv:
       return malformed + "not readable as YAML, XML or JSON";
   } catch (const cv::Exception& e) {
     return malformed + describe(e, shift);
+  } catch (const std::ios_base::failure&) {  // a read error (libstdc++'s filebuf throws on EIO)
+    return "cannot read the " + what + " file";
   }
   return {};
 }

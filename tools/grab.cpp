@@ -39,13 +39,14 @@ struct Totals {
 
 int main(int argc, char** argv) {
   using namespace tricam;
-  try {
+  return cli::run("tricam-grab", kUsage, [&]() -> int {
     cli::Args args(argc, argv, {"json", "help", "no-compensation", "no-pcd"},
                    {"device", "frames", "out", "record", "method", "alpha", "policy", "cameras", "tolerance", "mixed"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
+    cli::noPositional(args);
     const int frames = args.getInt("frames", 10);
     if (frames < 1) throw cli::UsageError("--frames must be at least 1");
     const std::string out_dir = args.get("out", "tricam_out");
@@ -54,11 +55,14 @@ int main(int argc, char** argv) {
 
     GrabberOptions gopt;
     gopt.sync_tolerance = args.getDouble("tolerance", gopt.sync_tolerance);
-    if (args.has("method")) gopt.fusion.occlusion.method = parseOcclusionMethod(args.get("method"));
+    if (!(gopt.sync_tolerance >= 0)) throw cli::UsageError("--tolerance: expected seconds >= 0");
+    if (args.has("method"))
+      gopt.fusion.occlusion.method = cli::parseOption("method", args.get("method"), parseOcclusionMethod);
     gopt.fusion.occlusion.alpha = static_cast<float>(args.getDouble("alpha", 0));
-    validate(gopt.fusion.occlusion);
-    if (args.has("policy")) gopt.fusion.policy = parseCompensationPolicy(args.get("policy"));
-    if (args.has("mixed")) gopt.fusion.mixed_policy = parseMixedPolicy(args.get("mixed"));
+    cli::validateOptions([&] { validate(gopt.fusion.occlusion); });
+    if (args.has("policy"))
+      gopt.fusion.policy = cli::parseOption("policy", args.get("policy"), parseCompensationPolicy);
+    if (args.has("mixed")) gopt.fusion.mixed_policy = cli::parseOption("mixed", args.get("mixed"), parseMixedPolicy);
     gopt.fusion.compensate = !args.has("no-compensation");
 
     auto grabber = std::make_unique<TricamGrabber>(args.get("device", ""), gopt);
@@ -79,7 +83,10 @@ int main(int argc, char** argv) {
     }
     if (write_pcd) cli::ensureDirectory(out_dir);
     std::unique_ptr<RecordingWriter> recorder;
-    if (args.has("record")) recorder = std::make_unique<RecordingWriter>(args.get("record"), rig);
+    if (args.has("record")) {
+      cli::ensureDirectory(args.get("record"));
+      recorder = std::make_unique<RecordingWriter>(args.get("record"), rig);
+    }
 
     std::mutex m;
     std::condition_variable done_cv;
@@ -89,6 +96,21 @@ int main(int argc, char** argv) {
     bool done = false;
     const auto t0 = std::chrono::steady_clock::now();
     pcl::Grabber* g = grabber.get();  // the tool uses only pcl::Grabber's interface, as a PCL application would
+    // A callback's failure (a PCD or frame set that cannot be written) stops the run; it is reported after stop(),
+    // since an exception must not leave the grabber's thread.
+    auto fail = [&](const std::string& what) {
+      std::lock_guard<std::mutex> lock(m);
+      if (failure.empty()) failure = what;
+      done = true;
+      done_cv.notify_all();
+    };
+    auto savePcd = [&](const std::string& path, const auto& cloud) {
+      try {
+        if (pcl::io::savePCDFileBinary(path, cloud) < 0) fail(path + ": cannot write the PCD file");
+      } catch (const std::exception&) {  // pcl::IOException: its text names PCL's writer, not the file
+        fail(path + ": cannot write the PCD file");
+      }
+    };
 
     std::function<TricamGrabber::sig_cb_fused_validity_cloud> on_fused =
         [&](const pcl::PointCloud<PointFused>::ConstPtr& cloud) {
@@ -105,7 +127,7 @@ int main(int argc, char** argv) {
           if (write_pcd) {
             char name[64];
             std::snprintf(name, sizeof name, "/%06u_fused.pcd", cloud->header.seq);
-            pcl::io::savePCDFileBinary(out_dir + name, *cloud);
+            savePcd(out_dir + name, *cloud);
           }
           std::lock_guard<std::mutex> lock(m);
           if (done) return;
@@ -140,7 +162,7 @@ int main(int argc, char** argv) {
       std::function<TricamGrabber::sig_cb_fused_cloud> on_rgba = [&](const pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr& c) {
         char name[64];
         std::snprintf(name, sizeof name, "/%06u_rgba.pcd", c->header.seq);
-        pcl::io::savePCDFileBinary(out_dir + name, *c);
+        savePcd(out_dir + name, *c);
       };
       g->registerCallback(on_rgba);
     }
@@ -149,10 +171,7 @@ int main(int argc, char** argv) {
         try {
           recorder->write(*s);
         } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(m);
-          failure = cli::errorMessage(e);
-          done = true;
-          done_cv.notify_all();
+          fail(cli::errorMessage(e));
         }
       };
       g->registerCallback(on_raw);
@@ -206,11 +225,5 @@ int main(int argc, char** argv) {
                   recorder ? (", recorded to " + recorder->directory()).c_str() : "");
     }
     return 0;
-  } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-grab: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-grab: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

@@ -21,16 +21,21 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace tricam;
-  try {
+  return cli::run("tricam-render", kUsage, [&]() -> int {
     cli::Args args(argc, argv, {"help"}, {"scene", "out", "frames", "first", "threads"});
     if (args.has("help")) {
       std::cout << kUsage;
       return 0;
     }
+    cli::noPositional(args);
     if (!args.has("scene") || !args.has("out")) throw cli::UsageError("--scene FILE and --out DIR are required");
+    const int first = args.getInt("first", 0), threads = args.getInt("threads", 2);
+    if (first < 0) throw cli::UsageError("--first must be at least 0");
+    if (args.getInt("frames", 1) < 1) throw cli::UsageError("--frames must be at least 1");
+    if (threads < 1) throw cli::UsageError("--threads must be at least 1");
     const sim::Scene scene = sim::Scene::load(args.get("scene"));
-    sim::VirtualRig rig(scene, args.getInt("threads", 2));
-    const int first = args.getInt("first", 0), n = args.getInt("frames", scene.frames);
+    sim::VirtualRig rig(scene, threads);
+    const int n = args.getInt("frames", scene.frames);
     const std::string dir = args.get("out");
     cli::ensureDirectory(dir);
     sim::FrameSet fs;
@@ -63,11 +68,5 @@ int main(int argc, char** argv) {
     }
     std::cerr << "\n";
     return 0;
-  } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-render: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-render: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

@@ -77,7 +77,7 @@ int resolveCamera(const tricam::Rig& rig, const std::string& rig_path, const std
 int main(int argc, char** argv) {
   using namespace tricam;
   using namespace tricam::view;
-  try {
+  return cli::run("tricam-view", kUsage, [&]() -> int {
     cli::Args args(argc, argv, {"help", "verbose"},
                    {"out", "mode", "view", "rig", "size", "point-size", "titles", "background", "scale", "range",
                     "legend"});
@@ -199,6 +199,7 @@ int main(int argc, char** argv) {
     }
     const Legend legend = legend_opt == "on" ? makeLegend(mode, ctx) : Legend{};
     const cv::Mat image = compose(panels, titles, legend, background);
+    cli::ensureParentDirectory(out);
     bool written = false;
     try {
       written = cv::imwrite(out, image);
@@ -209,11 +210,5 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << out << " (" << image.cols << "x" << image.rows << ", " << files.size()
               << " panel(s), mode " << toString(mode) << ")\n";
     return 0;
-  } catch (const tricam::cli::UsageError& e) {
-    std::cerr << "tricam-view: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-view: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <system_error>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
@@ -136,12 +138,24 @@ std::size_t Cloud::finiteCount() const {
   return k;
 }
 
-Cloud loadCloud(const std::string& path, const std::vector<std::string>& scalar_fields) {
+namespace {
+
+/// A PCD input must be a readable file: PCL's reader does not return on a directory.
+void checkPcdPath(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": a directory, neither a PCD file nor a recording (no index.csv)");
   if (!std::ifstream(path)) throw InputError(path + ": cannot open the file");
+}
+
+}  // namespace
+
+Cloud loadCloud(const std::string& path, const std::vector<std::string>& scalar_fields) {
+  checkPcdPath(path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   if (reader.read(path, blob) < 0 || blob.fields.empty())
-    throw InputError(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
+    throw InputError(path + ": cannot read it as a PCD file (bad header, or the point data is truncated)");
   Cloud c;
   c.path = path;
   c.width = blob.width;
@@ -189,7 +203,7 @@ pcl::PCLPointCloud2 readHeaderOf(const std::string& path) {
   Eigen::Quaternionf orientation;
   int version = 0, type = 0;
   unsigned int data_idx = 0;
-  if (!std::ifstream(path)) throw InputError(path + ": cannot open the file");
+  checkPcdPath(path);
   if (reader.readHeader(path, header, origin, orientation, version, type, data_idx) < 0 || header.fields.empty())
     throw InputError(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
   if (static_cast<std::size_t>(header.width) * header.height == 0)

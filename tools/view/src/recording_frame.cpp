@@ -23,14 +23,8 @@ void split(const std::string& arg, std::string& dir, std::size_t& frame, bool& h
 }  // namespace
 
 bool isRecordingFrame(const std::string& arg) {
-  std::string dir;
-  std::size_t frame;
-  bool has_frame;
-  try {
-    split(arg, dir, frame, has_frame);
-  } catch (const InputError&) {
-    return false;
-  }
+  // A recording directory with any suffix after '#': loadRecordingFrame reports a bad frame number.
+  const std::string dir = arg.substr(0, arg.rfind('#'));
   struct stat st;
   return ::stat((dir + "/index.csv").c_str(), &st) == 0;
 }

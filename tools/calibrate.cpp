@@ -93,7 +93,11 @@ tricam::calib::Board parseBoard(const tricam::cli::Args& args) {
     throw tricam::cli::UsageError("--board: expected COLSxROWS inner corners such as 9x6, got '" + b + "'");
   tricam::calib::Board board{cv::Size(c, r), args.getDouble("square", 0)};
   if (!(board.square > 0)) throw tricam::cli::UsageError("--square: expected a positive size in metres");
-  board.validate();
+  try {
+    board.validate();
+  } catch (const tricam::calib::CalibrationError& e) {  // the board's counts come from --board
+    throw tricam::cli::UsageError("--" + std::string(e.what()));  // "board ...: why"
+  }
   return board;
 }
 
@@ -149,8 +153,7 @@ std::vector<tricam::calib::CameraViews> detectAll(const std::vector<CameraInput>
     tricam::calib::CameraViews v;
     v.name = c.name;
     for (const std::string& f : c.files) {
-      const cv::Mat img = cv::imread(f, cv::IMREAD_GRAYSCALE);
-      if (img.empty()) throw std::runtime_error(f + ": cannot read the image");
+      const cv::Mat img = tricam::cli::readImage(f, cv::IMREAD_GRAYSCALE);
       v.labels.push_back(f);
       v.sizes.push_back(img.size());
       v.corners.push_back(tricam::calib::detectCorners(img, board, detectionFor(c.name)));
@@ -232,8 +235,7 @@ std::vector<cv::Mat> loadDistances(const std::string& pattern, std::size_t expec
                              " files but camera '" + ref + "' has " + std::to_string(expected) + " images");
   std::vector<cv::Mat> out;
   for (const std::string& f : files) {
-    cv::Mat d = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-    if (d.empty()) throw std::runtime_error(f + ": cannot read the distance image");
+    cv::Mat d = tricam::cli::readImage(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
     if (d.depth() == CV_16U) d.convertTo(d, CV_32F, 1e-3);  // millimetres
     else if (d.depth() == CV_32F) d = d.reshape(1);
     else throw std::runtime_error(f + ": expected a 32-bit float (metres) or 16-bit (millimetres) distance image");
@@ -383,7 +385,7 @@ void printJson(std::ostream& os, const Report& r, const std::string& out_path) {
 
 int main(int argc, char** argv) {
   using namespace tricam;
-  try {
+  return cli::run("tricam-calibrate", kUsage, [&]() -> int {
     cli::Args args(argc, argv, {"json", "joint", "help", "tof-offset"},
                    {"board", "square", "images", "reference", "out", "recording", "tof-distance", "k3", "amplitude", "tangential", "detector"});
     if (args.has("help")) {
@@ -403,6 +405,17 @@ int main(int argc, char** argv) {
       throw cli::UsageError("--amplitude: expected plain or conv, got '" + amplitude + "'");
     const calib::Board board = parseBoard(args);
     parseDetectors(args);
+    calib::RigOptions opts;
+    const std::string k3 = args.get("k3", "auto");
+    const std::string tangential = args.get("tangential", "free");
+    if (tangential == "free") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kFree;
+    else if (tangential == "zero") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kZero;
+    else if (tangential != "auto")
+      throw cli::UsageError("--tangential: expected auto, free or zero, got '" + tangential + "'");
+    if (k3 == "free") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kFree;
+    else if (k3 == "zero") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kZero;
+    else if (k3 != "auto") throw cli::UsageError("--k3: expected auto, free or zero, got '" + k3 + "'");
+    if (args.has("out")) cli::ensureParentDirectory(args.get("out"));  // fails before the detection, not after
     std::vector<calib::CameraViews> views;
     std::vector<cv::Mat> recorded_distance;
     if (from_recording) {
@@ -420,16 +433,6 @@ int main(int argc, char** argv) {
                               (from_recording ? "the recording's cameras" : "--images"));
     }
 
-    calib::RigOptions opts;
-    const std::string k3 = args.get("k3", "auto");
-    const std::string tangential = args.get("tangential", "free");
-    if (tangential == "free") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kFree;
-    else if (tangential == "zero") opts.intrinsics.tangential = calib::IntrinsicsOptions::Tangential::kZero;
-    else if (tangential != "auto")
-      throw cli::UsageError("--tangential: expected auto, free or zero, got '" + tangential + "'");
-    if (k3 == "free") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kFree;
-    else if (k3 == "zero") opts.intrinsics.k3 = calib::IntrinsicsOptions::K3::kZero;
-    else if (k3 != "auto") throw cli::UsageError("--k3: expected auto, free or zero, got '" + k3 + "'");
     calib::RigCalibration cal = calib::calibrateRig(views, reference, board, opts);
     const std::vector<calib::PairCalibration> fixed_pairs = cal.pairs;
     if (args.has("joint")) {
@@ -457,11 +460,5 @@ int main(int argc, char** argv) {
     text << (out_path.empty() ? std::string("rig not written (no --out)") : "rig written to " + out_path) << "\n";
     if (json) printJson(std::cout, report, out_path);
     return 0;
-  } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-calibrate: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-calibrate: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

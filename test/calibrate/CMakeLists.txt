@@ -60,7 +60,7 @@ add_test(NAME calib.cli.recording_and_images
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
                  --board 9x6 --square 0.025 --recording /some/dir --images left=${stereo}/left*.jpg)
 add_test(NAME calib.cli.ambiguous_board
-         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 "-DEXPECT_REGEX=board 6x6: the corner numbering is ambiguous"
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=2 "-DEXPECT_REGEX=--board 6x6: the corner numbering is ambiguous"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake $<TARGET_FILE:tricam-calibrate>
                  --board 6x6 --square 0.025 --images left=${stereo}/left*.jpg --images right=${stereo}/right*.jpg)
 

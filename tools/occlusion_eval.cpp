@@ -253,20 +253,23 @@ std::string sceneLine(const std::string& name, const tricam::SceneEvalResult& r)
 /// --scene: every detector on the same rendered frames of the virtual rig.
 int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chosen) {
   using namespace tricam;
-  const sim::Scene scene = sim::Scene::load(args.get("scene"));
-  sim::VirtualRig rig(scene, args.getInt("threads", 2));
-  const int frames = args.getInt("frames", scene.frames);
-  if (frames < 1) throw cli::UsageError("--frames must be at least 1");
-  const bool mixed = args.has("include-mixed");
-  std::cerr << "rendering " << frames << " frame sets of " << scene.name << " ...\n";
-  const std::vector<RenderedFrame> data = renderFrames(rig, frames);
+  // Every option is checked before the scene is loaded and rendered.
   FusionOptions base;
-  base.mixed_policy = parseMixedPolicy(args.get("mixed", "uncolour"));
+  base.mixed_policy = cli::parseOption("mixed", args.get("mixed", "uncolour"), parseMixedPolicy);
   base.mixed.enabled = !args.has("no-mixed-filter");
   base.mixed.depth_rel = static_cast<float>(args.getDouble("mixed-rel", base.mixed.depth_rel));
   base.mixed.depth_abs = static_cast<float>(args.getDouble("mixed-abs", base.mixed.depth_abs));
   base.mixed.noise_sigmas = static_cast<float>(args.getDouble("mixed-sigmas", base.mixed.noise_sigmas));
-  validate(base.mixed);
+  cli::validateOptions([&] { validate(base.mixed); });
+  if (args.getInt("frames", 1) < 1) throw cli::UsageError("--frames must be at least 1");
+  const int threads = args.getInt("threads", 2);
+  if (threads < 1) throw cli::UsageError("--threads must be at least 1");
+  const sim::Scene scene = sim::Scene::load(args.get("scene"));
+  sim::VirtualRig rig(scene, threads);
+  const int frames = args.getInt("frames", scene.frames);
+  const bool mixed = args.has("include-mixed");
+  std::cerr << "rendering " << frames << " frame sets of " << scene.name << " ...\n";
+  const std::vector<RenderedFrame> data = renderFrames(rig, frames);
   const SceneComparison cmp = compareOnScene(rig, data, base, chosen, mixed);
   const SceneEvalResult& main_result = cmp.selected;
   const SceneEvalResult& paper05 = cmp.paper_alpha_0_5;
@@ -395,7 +398,7 @@ int runScene(const tricam::cli::Args& args, const tricam::OcclusionParams& chose
 
 int main(int argc, char** argv) {
   using namespace tricam;
-  try {
+  return cli::run("tricam-occlusion-eval", kUsage, [&]() -> int {
     cli::Args args(argc, argv, {"json", "help", "quantize", "no-quantize", "include-mixed", "no-visibility-guard", "no-mixed-filter", "mixed-baselines"}, {"middlebury", "scale", "method", "alpha", "plot", "dilation", "margin", "guard", "tolerance", "min-parallax", "connect", "outliers", "seed", "scene", "frames", "threads", "middlebury-set", "repeats", "zbuffer-tolerance-px", "zbuffer-tolerance", "zbuffer-tolerance-abs", "footprint", "mesh-discontinuity", "visibility-tolerance", "visibility-discontinuity", "visibility-slope", "visibility-extent", "mixed", "mixed-rel", "mixed-abs", "mixed-sigmas"});
     if (args.has("help")) {
       std::cout << kUsage;
@@ -405,8 +408,9 @@ int main(int argc, char** argv) {
       throw cli::UsageError("give one of --scene, --middlebury, --middlebury-set");
     if (!args.has("scene") && !args.has("middlebury") && !args.has("middlebury-set"))
       throw cli::UsageError("--middlebury DIR, --middlebury-set DIR or --scene FILE is required");
+    cli::noPositional(args);
     OcclusionParams chosen;  // the default detector
-    if (args.has("method")) chosen.method = parseOcclusionMethod(args.get("method"));
+    if (args.has("method")) chosen.method = cli::parseOption("method", args.get("method"), parseOcclusionMethod);
     chosen.alpha = static_cast<float>(args.getDouble("alpha", chosen.alpha));
     chosen.dilation = args.getInt("dilation", chosen.dilation);
     chosen.margin = static_cast<float>(args.getDouble("margin", chosen.margin));
@@ -427,11 +431,19 @@ int main(int argc, char** argv) {
     getf("visibility-slope", chosen.visibility_slope);
     getf("visibility-extent", chosen.visibility_extent);
     if (args.has("no-visibility-guard")) chosen.visibility_guard = false;
-    validate(chosen);
+    cli::validateOptions([&] { validate(chosen); });
     if (args.has("scene")) return runScene(args, chosen);
     if (args.has("middlebury-set")) return runSet(args, chosen);
     if (!args.has("scale")) throw cli::UsageError("--scale S is required (tsukuba 16, venus 8, teddy 4)");
-    MiddleburyScene scene = loadMiddlebury(args.get("middlebury"), args.getDouble("scale", 0));
+    const double scale = args.getDouble("scale", 0);
+    if (!(scale > 0)) throw cli::UsageError("--scale: expected a positive disparity scale (tsukuba 16, venus 8, teddy 4)");
+    const double outliers = args.getDouble("outliers", 0);
+    if (!(outliers >= 0 && outliers <= 0.5)) throw cli::UsageError("--outliers: expected a fraction in [0, 0.5]");
+    MiddleburyScene scene;
+    {
+      cli::QuietStderr quiet;  // libpng's own messages; loadMiddlebury's exception names the file
+      scene = loadMiddlebury(args.get("middlebury"), scale);
+    }
     if (args.has("outliers")) {
       const std::size_t k = injectNearOutliers(scene, args.getDouble("outliers", 0), args.getInt("seed", 1));
       std::cerr << "injected " << k << " isolated near outliers\n";
@@ -534,11 +546,5 @@ int main(int argc, char** argv) {
       std::cout << "\n";
     }
     return 0;
-  } catch (const tricam::cli::UsageError& e) {
-    std::cerr << "tricam-occlusion-eval: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-occlusion-eval: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

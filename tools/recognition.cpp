@@ -8,8 +8,9 @@
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
-#include <sys/stat.h>
 
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
 #include <tricam/cli/cli.h>
@@ -127,15 +128,42 @@ void writeConditionStats(tricam::cli::Json& j, const tricam::recognition::Experi
 
 int classifyCloud(const tricam::cli::Args& args) {
   using namespace tricam::recognition;
+  const int k = args.getInt("k", 3);
+  if (k < 1) throw tricam::cli::UsageError("--k must be at least 1");
+  tricam::cli::checkInputFile(args.get("db"), "a database file");
   const Database db = Database::load(args.get("db"));
-  Cloud cloud;
   const std::string path = args.get("classify");
-  if (pcl::io::loadPCDFile(path, cloud) < 0) throw std::runtime_error(path + ": cannot read the cloud");
-  const Cloud::Ptr obj = extractObject(cloud);
+  tricam::cli::checkInputFile(path, "a PCD file");  // PCL's reader does not return on a directory
+  // The header first: PCL's reader crashes on the data of a header without fields.
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, type = 0;
+  unsigned int data_idx = 0;
+  if (reader.readHeader(path, blob, origin, orientation, version, type, data_idx) < 0 || blob.fields.empty())
+    throw std::runtime_error(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
+  auto has = [&](const char* name) {
+    return std::any_of(blob.fields.begin(), blob.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
+  };
+  for (const char* field : {"x", "y", "z"})
+    if (!has(field)) throw std::runtime_error(path + ": no field '" + field + "' (needs x, y, z and rgb or rgba)");
+  if (!has("rgba") && !has("rgb")) throw std::runtime_error(path + ": no field 'rgb' or 'rgba' (the colour histogram needs it)");
+  if (static_cast<std::size_t>(blob.width) * blob.height == 0) throw std::runtime_error(path + ": the cloud is empty (0 points)");
+  if (reader.read(path, blob) < 0)
+    throw std::runtime_error(path + ": cannot read it as a PCD file (the point data is truncated or damaged)");
+  Cloud cloud;
+  pcl::fromPCLPointCloud2(blob, cloud);
   View v;
-  v.shape = shapeDescriptor(*obj, db.descriptor);
-  v.colour = colourHistogram(*obj);
-  const Classification c = KnnClassifier(db, args.getInt("k", 3)).classify(v);
+  Cloud::Ptr obj;
+  try {
+    obj = extractObject(cloud);
+    v.shape = shapeDescriptor(*obj, db.descriptor);
+    v.colour = colourHistogram(*obj);
+  } catch (const std::exception& e) {  // segmentation and descriptors name no file
+    throw std::runtime_error(path + ": " + tricam::cli::errorMessage(e));
+  }
+  const Classification c = KnnClassifier(db, k).classify(v);
   if (args.has("json")) {
     tricam::cli::Json j(std::cout);
     j.beginObject().value("label", db.labels[c.label]).value("distance", c.distance).value("points", obj->size()).endObject();
@@ -286,7 +314,7 @@ void printTable(std::ostream& out, const tricam::recognition::ExperimentResult& 
 
 void writeOutputs(const std::string& dir, const tricam::recognition::ExperimentResult& r, std::ostream& log) {
   using namespace tricam::recognition;
-  ::mkdir(dir.c_str(), 0755);
+  tricam::cli::ensureDirectory(dir);
   // One group per headline row, one bar per case (95 % Wilson whiskers).
   const unsigned colours[kCases] = {0xd62728, 0xff7f0e, 0x2ca02c};
   std::vector<BarSeries> series(kCases);
@@ -366,15 +394,18 @@ int runExperimentCli(const tricam::cli::Args& args) {
   } catch (const std::invalid_argument& e) {
     throw cli::UsageError(std::string("--hide: ") + e.what());
   }
-  if (args.has("dump")) {
-    opt.dump_dir = args.get("dump");
-    ::mkdir(opt.dump_dir.c_str(), 0755);
-  }
   const int pairs = args.getInt("pairs", static_cast<int>(set.pairs.size()));
   if (pairs < 1 || pairs > static_cast<int>(set.pairs.size()))
     throw cli::UsageError("--pairs must be between 1 and " + std::to_string(set.pairs.size()));
   for (std::size_t i = 0; i < set.objects.size(); ++i)
     if (set.objects[i].pair < pairs) opt.objects.push_back(static_cast<int>(i));
+  // The outputs' directories before the experiment, so that one that cannot be created fails at once.
+  if (args.has("dump")) {
+    opt.dump_dir = args.get("dump");
+    cli::ensureDirectory(opt.dump_dir);
+  }
+  if (args.has("out")) cli::ensureDirectory(args.get("out"));
+  if (args.has("save-db")) cli::ensureParentDirectory(args.get("save-db"));
   Progress progress;
   opt.progress = [&](int d, int t) { progress(d, t); };
   const ExperimentResult r = runExperiment(set, opt);
@@ -458,7 +489,7 @@ int runExperimentCli(const tricam::cli::Args& args) {
 
 int main(int argc, char** argv) {
   using namespace tricam;
-  try {
+  return cli::run("tricam-recognition", kUsage, [&]() -> int {
     const cli::Args args(argc, argv, {"json", "compare-descriptors", "help"},
                          {"out", "threads", "learn", "test", "objects", "descriptor", "k", "pairs", "save-db", "db",
                           "classify", "dump", "occluder", "hide"});
@@ -470,11 +501,5 @@ int main(int argc, char** argv) {
     if (args.has("classify") != args.has("db")) throw cli::UsageError("--classify and --db go together");
     if (args.has("classify")) return classifyCloud(args);
     return runExperimentCli(args);
-  } catch (const cli::UsageError& e) {
-    std::cerr << "tricam-recognition: " << cli::errorMessage(e) << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "tricam-recognition: " << cli::errorMessage(e) << "\n";
-    return 1;
-  }
+  });
 }

@@ -6,8 +6,10 @@
 #include <functional>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <system_error>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/conversions.h>
@@ -130,7 +132,9 @@ int classifyCloud(const tricam::cli::Args& args) {
   using namespace tricam::recognition;
   const int k = args.getInt("k", 3);
   if (k < 1) throw tricam::cli::UsageError("--k must be at least 1");
-  tricam::cli::checkInputFile(args.get("db"), "a database file");
+  std::error_code ec;
+  if (std::filesystem::is_directory(args.get("db"), ec))  // Database::load names a missing or unreadable file
+    throw std::runtime_error(args.get("db") + ": a directory, not a database file");
   const Database db = Database::load(args.get("db"));
   const std::string path = args.get("classify");
   tricam::cli::checkInputFile(path, "a PCD file");  // PCL's reader does not return on a directory

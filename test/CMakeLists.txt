@@ -16,6 +16,7 @@ add_subdirectory(grabber)
 add_subdirectory(recognition)
 add_subdirectory(calibrate)
 add_subdirectory(view)
+add_subdirectory(cli)
 
 # find_package(tricam) from an install prefix, then a downstream build that links the exported targets.
 add_test(NAME package.find_package_consumer

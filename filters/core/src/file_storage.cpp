@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string_view>
 #include <vector>
+#include <system_error>
 
 #include <opencv2/core.hpp>
 
@@ -99,6 +101,8 @@ cv::FileNode child(const cv::FileNode& node, const std::string& key) {
 std::string errorText(const cv::Exception& e) { return describe(e, 0); }
 
 std::string openForReading(const std::string& path, const std::string& what, cv::FileStorage& fs) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return "a directory, not a " + what + " file";
   std::ifstream in(path, std::ios::binary);
   if (!in) return "cannot open the " + what + " file";
   const std::string malformed = "malformed " + what + " file: ";
@@ -128,6 +132,8 @@ std::string openForReading(const std::string& path, const std::string& what, cv:
       return malformed + "not readable as YAML, XML or JSON";
   } catch (const cv::Exception& e) {
     return malformed + describe(e, shift);
+  } catch (const std::ios_base::failure&) {  // a read error (libstdc++'s filebuf throws on EIO)
+    return "cannot read the " + what + " file";
   } catch (const std::exception&) {
     // OpenCV's parser fails this way (std::length_error, for one) on some damaged input it does not diagnose.
     return malformed + "not readable as YAML, XML or JSON (the parser gave up)";

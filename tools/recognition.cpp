@@ -137,7 +137,7 @@ int classifyCloud(const tricam::cli::Args& args) {
     throw std::runtime_error(args.get("db") + ": a directory, not a database file");
   const Database db = Database::load(args.get("db"));
   const std::string path = args.get("classify");
-  tricam::cli::checkInputFile(path, "a PCD file");  // PCL's reader does not return on a directory
+  tricam::cli::checkPcdFile(path);  // a file (PCL's reader does not return on a directory) whose data fits its header
   // The header first: PCL's reader crashes on the data of a header without fields.
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 blob;

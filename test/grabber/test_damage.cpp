@@ -191,7 +191,8 @@ class RecordingDamage : public ::testing::Test {
   std::string dir_;
 
   static void SetUpTestSuite() {
-    pristine_ = kTmp + "/damage_pristine";
+    // Per process: CTest runs the tests of this suite in parallel processes, each of which sets the suite up.
+    pristine_ = kTmp + "/damage_pristine_" + std::to_string(::getpid());
     fs::remove_all(pristine_);
     const Rig rig = smallRig();
     std::mt19937 rng(20240521);

@@ -20,6 +20,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
 
 namespace tricam::cli {
 
@@ -263,6 +264,43 @@ void checkInputFile(const std::string& path, const std::string& what) {
   if (!std::filesystem::exists(status)) throw std::runtime_error(path + ": no such file");
   if (std::filesystem::is_directory(status)) throw std::runtime_error(path + ": a directory, not " + what);
   if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open it");
+}
+
+void checkPcdFile(const std::string& path) {
+  checkInputFile(path, "a PCD file");
+  pcl::PCLPointCloud2 header;
+  pcl::PCDReader reader;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, type = 0;
+  unsigned int data_idx = 0;
+  {
+    const QuietStderr quiet;
+    if (reader.readHeader(path, header, origin, orientation, version, type, data_idx) < 0 || header.fields.empty())
+      throw std::runtime_error(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
+  }
+  const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
+  if (points == 0) throw std::runtime_error(path + ": the cloud is empty (0 points)");
+  const std::uint64_t bytes = points * header.point_step;
+  std::error_code ec;
+  const std::uint64_t file = std::filesystem::file_size(path, ec);
+  const std::uint64_t data = file > data_idx ? file - data_idx : 0;
+  auto truncated = [&] {
+    return std::runtime_error(path + ": the point data is truncated (the header gives " + std::to_string(points) +
+                              " points of " + std::to_string(header.point_step) + " bytes)");
+  };
+  if (type == 0 && points > data / 2 + 1) throw truncated();  // ASCII: each point takes two characters or more
+  if (type == 1 && bytes > data) throw truncated();
+  if (type == 2) {
+    std::uint32_t sizes[2] = {0, 0};  // compressed, uncompressed
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(data_idx);
+    if (!in.read(reinterpret_cast<char*>(sizes), sizeof(sizes))) throw truncated();
+    if (sizes[1] != bytes)
+      throw std::runtime_error(path + ": the compressed data's size (" + std::to_string(sizes[1]) +
+                               " bytes) disagrees with the header (" + std::to_string(bytes) + " bytes)");
+    if (sizes[0] > data - std::min<std::uint64_t>(data, sizeof(sizes))) throw truncated();
+  }
 }
 
 void noPositional(const Args& args) {

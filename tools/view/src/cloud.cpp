@@ -1,6 +1,8 @@
 // Loading PCD files into planar arrays (the only unit with PCL's I/O headers) and colouring them.
 #include <tricam/view/cloud.h>
 
+#include <tricam/cli/cli.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -141,12 +143,18 @@ std::size_t Cloud::finiteCount() const {
 
 namespace {
 
-/// A PCD input must be a readable file: PCL's reader does not return on a directory.
+/// A PCD input must be a readable file (PCL's reader does not return on a directory) whose header and data
+/// agree (cli::checkPcdFile).
 void checkPcdPath(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw InputError(path + ": a directory, neither a PCD file nor a recording (no index.csv)");
   if (!std::ifstream(path)) throw InputError(path + ": cannot open the file");
+  try {
+    cli::checkPcdFile(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
 }
 
 }  // namespace

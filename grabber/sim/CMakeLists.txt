@@ -9,5 +9,5 @@ target_include_directories(tricam_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
 # No errno from libm calls: lets GCC inline sqrt and friends in the renderer's inner loops (same results).
 target_compile_options(tricam_sim PRIVATE -fno-math-errno)
 target_link_libraries(tricam_sim PUBLIC tricam_core Eigen3::Eigen opencv_core
-                                 PRIVATE opencv_imgcodecs opencv_imgproc pcl_io pcl_common)
+                                 PRIVATE opencv_imgcodecs opencv_imgproc)
 tricam_install_library(tricam_sim include/tricam/sim)

@@ -58,9 +58,14 @@ class GeometryError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/** \brief Reads a PLY or OBJ file (PCL's readers) into a mesh, triangulating polygons (fan). Texture
- * coordinates are read where the file has them. Throws GeometryError naming the file when it cannot be
- * read, has no faces, indexes a vertex that does not exist, or has non-finite vertices. */
+/** \brief Reads a PLY (ascii, binary little- or big-endian) or OBJ file into a mesh with tricam's own
+ * parsers, triangulating polygons (fan; 3 to 1000 corners each). Texture coordinates are read where the
+ * file has them: PLY vertex properties u/v, s/t, texture_u/texture_v or texture_s/texture_t; OBJ `vt` on
+ * every face corner (a vertex used with different uvs is duplicated). The parsers are strict and bounded:
+ * header counts are checked against the file size before anything is allocated, and any malformed,
+ * truncated or inconsistent file throws GeometryError (one line, "loadMesh: '<path>': <what>", with the line
+ * number for text formats where it helps) — e.g. when it cannot be read, has no faces, indexes a vertex that
+ * does not exist, or has non-finite vertices. No other exception escapes. */
 TriangleMesh loadMesh(const std::string& path);
 
 struct Shape {

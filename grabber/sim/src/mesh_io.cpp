@@ -26,6 +26,7 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <string>
@@ -114,6 +115,15 @@ bool parseNumber(std::string_view tok, T& out) {
   else
     r = std::from_chars(tok.data(), end, out);
   return r.ec == std::errc() && r.ptr == end;
+}
+
+/// A float token; one below float's range (e.g. 1e-50) reads as (signed) zero, one above it is an error.
+bool parseFloat(std::string_view tok, float& out) {
+  if (parseNumber(tok, out)) return true;
+  double d;
+  if (!parseNumber(tok, d) || !(std::fabs(d) <= std::numeric_limits<float>::max())) return false;
+  out = static_cast<float>(d);
+  return true;
 }
 
 /// double → float without undefined behaviour: magnitudes beyond float's range become ±infinity.
@@ -363,14 +373,14 @@ class PlyData {
   }
 
   [[noreturn]] void truncated() const {
-    fail(path_, at() + "the data ends inside " + where() + "(truncated file, or the header's counts are wrong)");
+    fail(path_, at() + "the data ends inside " + (element_ ? elementName() : std::string("the elements")) +
+                    " (truncated file, or the header's counts are wrong)");
   }
 
-  /// "element 'vertex' 12: " for messages.
-  std::string where() const {
-    if (!element_) return "";
-    return "element '" + element_->name + "' " + std::to_string(index_) + ": ";
-  }
+  /// "element 'vertex' 12" for messages.
+  std::string elementName() const { return "element '" + element_->name + "' " + std::to_string(index_); }
+  /// "element 'vertex' 12: " for messages, or nothing outside the elements.
+  std::string where() const { return element_ ? elementName() + ": " : std::string(); }
 
  private:
   bool nextToken(std::string_view& tok) {
@@ -394,7 +404,7 @@ class PlyData {
     switch (t) {
       case PlyType::kFloat32: {
         float f;
-        if (!parseNumber(tok, f)) bad();
+        if (!parseFloat(tok, f)) bad();
         return f;
       }
       case PlyType::kFloat64: {
@@ -570,7 +580,7 @@ ParsedMesh parseObj(const std::string& path, const std::string& data) {
       if (t.size() - 1 < lo || t.size() - 1 > hi) fail(path, at + "expected '" + form + "'");
       nums.assign(t.size() - 1, 0.f);
       for (std::size_t k = 1; k < t.size(); ++k)
-        if (!parseNumber(t[k], nums[k - 1])) fail(path, at + quote(t[k]) + " is not a number");
+        if (!parseFloat(t[k], nums[k - 1])) fail(path, at + quote(t[k]) + " is not a number");
     };
 
     if (key == "v") {

@@ -2,9 +2,12 @@
 // BVH against the brute-force oracle, and PLY/OBJ loading.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -838,6 +841,280 @@ TEST(MeshIo, BadVertexIndexThrowsNamingTheFile) {
   const std::string vt = tmpPath("badvt.obj");
   writeText(vt, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n");
   expectGeometryError([&] { loadMesh(vt); }, {vt, "texture coordinate 2"});
+}
+
+
+/// PLY binary data in either byte order.
+struct PlyBytes {
+  bool bigEndian = false;
+  std::string data;
+  template <class T>
+  PlyBytes& put(T value) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &value, sizeof(T));
+    const std::uint16_t one = 1;
+    const bool hostLittle = *reinterpret_cast<const unsigned char*>(&one) == 1;
+    if (bigEndian == hostLittle) std::reverse(b, b + sizeof(T));
+    data.append(reinterpret_cast<const char*>(b), sizeof(T));
+    return *this;
+  }
+};
+
+TEST(MeshIo, BinaryPlyInBothByteOrdersWithMixedTypesAndExtraElements) {
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big-endian" : "little-endian");
+    const std::string path = tmpPath(big ? "mixed_be.ply" : "mixed_le.ply");
+    PlyBytes b;
+    b.bigEndian = big;
+    // element material 2: a name as a uchar list and a float
+    b.put<std::uint8_t>(3).put<std::uint8_t>('r').put<std::uint8_t>('e').put<std::uint8_t>('d').put(0.5f);
+    b.put<std::uint8_t>(0).put(0.25f);
+    // element vertex 4: flags, x (float), y (double), z (short), neighbours (list ushort int), u16, u, v
+    const float x[4] = {-1.5f, 2.25f, 3.f, 1e-3f};
+    const double y[4] = {0.1, -2.0, 1e6, 0.};
+    const std::int16_t z[4] = {-32768, 7, 32767, 0};
+    const float uv[4][2] = {{0.f, 0.f}, {1.f, 0.f}, {1.f, 1.f}, {0.f, 1.f}};
+    for (int i = 0; i < 4; ++i) {
+      b.put<std::uint8_t>(static_cast<std::uint8_t>(200 + i)).put(x[i]).put(y[i]).put(z[i]);
+      b.put<std::uint16_t>(static_cast<std::uint16_t>(i));  // a list of i ints
+      for (int k = 0; k < i; ++k) b.put<std::int32_t>(-k);
+      b.put<std::uint16_t>(65535).put(uv[i][0]).put(uv[i][1]);
+    }
+    // element face 2: the 'vertex_index' spelling with uint indices, and an int8 tag
+    b.put<std::uint8_t>(4).put<std::uint32_t>(0).put<std::uint32_t>(1).put<std::uint32_t>(2).put<std::uint32_t>(3);
+    b.put<std::int8_t>(-1);
+    b.put<std::uint8_t>(3).put<std::uint32_t>(3).put<std::uint32_t>(2).put<std::uint32_t>(1).put<std::int8_t>(5);
+    // element edge 1: two ints
+    b.put<std::int32_t>(0).put<std::int32_t>(3);
+    writeText(path, std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                        " 1.0\ncomment tricam test\nelement material 2\nproperty list uchar uchar name\n"
+                        "property float shininess\nelement vertex 4\nproperty uchar flags\nproperty float x\n"
+                        "property double y\nproperty short z\nproperty list ushort int neighbours\n"
+                        "property ushort u16\nproperty float u\nproperty float v\nelement face 2\n"
+                        "property list uchar uint vertex_index\nproperty int8 tag\nelement edge 1\n"
+                        "property int a\nproperty int b\nend_header\n" +
+                        b.data);
+    const TriangleMesh m = loadMesh(path);
+    ASSERT_EQ(m.vertices.size(), 4u);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(m.vertices[i], Eigen::Vector3f(x[i], static_cast<float>(y[i]), static_cast<float>(z[i]))) << i;
+    }
+    ASSERT_EQ(m.uvs.size(), 4u);
+    EXPECT_EQ(m.uvs[2], Eigen::Vector2f(1.f, 1.f));
+    EXPECT_EQ(m.uvs[3], Eigen::Vector2f(0.f, 1.f));
+    ASSERT_EQ(m.faces.size(), 3u);
+    EXPECT_EQ(m.faces[0], (std::array<int, 3>{0, 1, 2}));
+    EXPECT_EQ(m.faces[1], (std::array<int, 3>{0, 2, 3}));
+    EXPECT_EQ(m.faces[2], (std::array<int, 3>{3, 2, 1}));
+  }
+}
+
+TEST(MeshIo, AsciiPlyWithExtraElementsAndPropertiesAndCrLf) {
+  const std::string path = tmpPath("extras.ply");
+  // Properties before and after x y z, a list inside the vertex element, an edge element with a list before
+  // the vertices and one after the faces, texture_u/texture_v, CRLF header lines.
+  writeText(path,
+            "ply\r\nformat ascii 1.0\r\nobj_info made by hand\r\nelement edge 2\r\n"
+            "property list uchar int vertex_indices\r\nproperty uchar red\r\n"
+            "element vertex 3\r\nproperty float confidence\r\nproperty list uchar float junk\r\nproperty float x\r\n"
+            "property float y\r\nproperty float z\r\nproperty float texture_u\r\nproperty float texture_v\r\n"
+            "property int label\r\n"
+            "element face 1\r\nproperty uchar flags\r\nproperty list uchar int vertex_indices\r\nproperty float q\r\n"
+            "element extra 1\r\nproperty list int uint values\r\nend_header\r\n"
+            "2 0 1 255\r\n3 0 1 2 0\r\n"
+            "0.9 2 7 8 1 2 3 0.25 0.75 -4\r\n0.8 0 4 5 6 0.5 0.5 5\r\n0.7 1 9 7 8 9 1 0 6\r\n"
+            "1 3 2 1 0 0.5\r\n"
+            "4 1 2 3 4\r\n");
+  const TriangleMesh m = loadMesh(path);
+  ASSERT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(m.vertices[0], Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(m.vertices[1], Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(m.vertices[2], Eigen::Vector3f(7, 8, 9));
+  ASSERT_EQ(m.uvs.size(), 3u);
+  EXPECT_EQ(m.uvs[0], Eigen::Vector2f(0.25f, 0.75f));
+  EXPECT_EQ(m.uvs[2], Eigen::Vector2f(1, 0));
+  ASSERT_EQ(m.faces.size(), 1u);
+  EXPECT_EQ(m.faces[0], (std::array<int, 3>{2, 1, 0}));
+}
+
+TEST(MeshIo, AsciiPlyWithIntegerAndDoubleProperties) {
+  const std::string path = tmpPath("types.ply");
+  writeText(path,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty uchar x\nproperty ushort y\nproperty double z\n"
+            "property char s\nproperty uint16 t\nelement face 1\nproperty list uint8 int32 vertex_indices\n"
+            "end_header\n255 65535 -0.125 -128 3\n0 0 1e-3 127 0\n+7 12 2.5 0 65535\n3 0 1 2\n");
+  const TriangleMesh m = loadMesh(path);
+  ASSERT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(m.vertices[0], Eigen::Vector3f(255, 65535, -0.125f));
+  EXPECT_EQ(m.vertices[1], Eigen::Vector3f(0, 0, 1e-3f));
+  EXPECT_EQ(m.vertices[2], Eigen::Vector3f(7, 12, 2.5f));
+  ASSERT_EQ(m.uvs.size(), 3u);
+  EXPECT_EQ(m.uvs[0], Eigen::Vector2f(-128, 3));
+  EXPECT_EQ(m.uvs[2], Eigen::Vector2f(0, 65535));
+  // A float below float's range reads as zero.
+  const std::string tiny = tmpPath("types_tiny.ply");
+  writeText(tiny,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n1e-50 0 0\n1 -1e-60 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(loadMesh(tiny).vertices[1], Eigen::Vector3f(1, 0, 0));
+  // A value outside its declared type, or not a number, names the line and the token.
+  const std::string bad = tmpPath("types_bad.ply");
+  writeText(bad,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty uchar x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n256 0 0\n0 1 0\n3 0 1 2\n");
+  expectGeometryError([&] { loadMesh(bad); }, {bad, "line 11", "'256'", "uchar"});
+  writeText(bad,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0x\n3 0 1 2\n");
+  expectGeometryError([&] { loadMesh(bad); }, {bad, "line 12", "'0x'"});
+  writeText(bad,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n");
+  expectGeometryError([&] { loadMesh(bad); }, {bad, "vertex 1 is not finite"});
+}
+
+TEST(MeshIo, MalformedPlyHeaderThrowsInsteadOfAborting) {
+  // A misspelt 'element face' line: the face list would otherwise belong to the vertex element.
+  const std::string path = tmpPath("misspelt.ply");
+  PlyBytes b;
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) b.put(v);
+  b.put<std::uint8_t>(3).put<std::int32_t>(0).put<std::int32_t>(1).put<std::int32_t>(2);
+  writeText(path,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelemnt face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                b.data);
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 7", "'elemnt'"});
+  // Misspelt as an unknown element: it is skipped, and the file has no faces.
+  writeText(path,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement fcae 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                b.data);
+  expectGeometryError([&] { loadMesh(path); }, {path, "no faces"});
+  // Other header faults.
+  writeText(path, "ply\nformat binary_middle_endian 1.0\nend_header\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 2", "binary_middle_endian"});
+  writeText(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "end_header"});
+  writeText(path, "PLY\nformat ascii 1.0\nend_header\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "not a PLY file"});
+  writeText(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty list float int x\nend_header\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 4", "count type"});
+  writeText(path,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "non-integer index type"});
+  // The message is one line whatever bytes the header holds.
+  writeText(path, std::string("ply\nformat ascii 1.0\n\x01\x02" "bo\x7fgus\r x\nend_header\n"));
+  try {
+    loadMesh(path);
+    ADD_FAILURE() << "no GeometryError thrown";
+  } catch (const GeometryError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\x01'), std::string::npos) << e.what();
+  }
+}
+
+TEST(MeshIo, PlyCountsBeyondTheFileFailAtOnce) {
+  const std::string path = tmpPath("huge.ply");
+  PlyBytes b;
+  for (int k = 0; k < 60; ++k) b.put(0.f);
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  writeText(path, header + b.data);
+  const auto t0 = std::chrono::steady_clock::now();
+  expectGeometryError([&] { loadMesh(path); }, {path, "1000000000 'vertex' elements", "240 bytes"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+  // The same count in ascii.
+  writeText(path,
+            "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "1000000000 'vertex' elements"});
+  // Counts that fit the header check but not the data: truncated faces, a list count beyond the data, a
+  // face with too many corners, and an index outside the vertices.
+  const std::string small =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  PlyBytes v;
+  for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) v.put(c);
+  PlyBytes f = v;
+  f.put<std::uint8_t>(3).put<std::int32_t>(0).put<std::int32_t>(1).put<std::int32_t>(2).put<std::uint8_t>(3);
+  writeText(path, small + f.data);
+  expectGeometryError([&] { loadMesh(path); }, {path, "element 'face' 1", "truncated"});
+  f = v;
+  f.put<std::uint8_t>(250).put<std::int32_t>(0).put<std::int32_t>(1).put<std::int32_t>(2).put<std::uint8_t>(0);
+  writeText(path, small + f.data);
+  expectGeometryError([&] { loadMesh(path); }, {path, "element 'face' 0", "truncated"});
+  writeText(path,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list ushort uchar vertex_indices\nend_header\n" +
+                PlyBytes(v).put<std::uint16_t>(1001).data + std::string(1001, '\0'));
+  expectGeometryError([&] { loadMesh(path); }, {path, "face 0 has 1001 vertices", "at most 1000"});
+  f = v;
+  for (int k = 0; k < 2; ++k)
+    f.put<std::uint8_t>(3).put<std::int32_t>(0).put<std::int32_t>(k == 0 ? 1 : -2).put<std::int32_t>(2);
+  writeText(path, small + f.data);
+  expectGeometryError([&] { loadMesh(path); }, {path, "face 1 references vertex -2", "3 vertices"});
+}
+
+TEST(MeshIo, ObjWithNegativeIndicesNormalsAndContinuation) {
+  const std::string path = tmpPath("relative.obj");
+  writeText(path,
+            "mtllib scene.mtl\no quad\ng group\ns off\nusemtl paint\n"
+            "v 0 0 0\nv 1 0 0 1.0\nv 1 1 0\nv 0 1 0\n"
+            "vt 0 0\nvt 1 0\nvt 1 1 0\nvt 0 1\nvn 0 0 1\n"
+            "f -4/-4/-1 -3/-3/-1 \\\r\n   -2/-2/-1 -1/-1/-1  # a quad\r\n"
+            "curv 0 1 1 2\n");
+  const TriangleMesh m = loadMesh(path);
+  ASSERT_EQ(m.vertices.size(), 4u);
+  ASSERT_EQ(m.faces.size(), 2u);
+  EXPECT_EQ(m.faces[0], (std::array<int, 3>{0, 1, 2}));
+  EXPECT_EQ(m.faces[1], (std::array<int, 3>{0, 2, 3}));
+  ASSERT_EQ(m.uvs.size(), 4u);
+  EXPECT_EQ(m.uvs[2], Eigen::Vector2f(1, 1));
+
+  const std::string vn = tmpPath("vn.obj");
+  writeText(vn, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvt 0.5\nf 1//1 2//1 3//1\nf 3//1 2//1 -1//1\n");
+  const TriangleMesh n = loadMesh(vn);
+  ASSERT_EQ(n.faces.size(), 2u);
+  EXPECT_EQ(n.faces[1], (std::array<int, 3>{2, 1, 2}));
+  EXPECT_TRUE(n.uvs.empty());  // corners without vt: no uvs
+}
+
+TEST(MeshIo, ObjFaultsNameTheLine) {
+  const std::string path = tmpPath("faults.obj");
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "face 0 references vertex 3 but the file has 3 vertices"});
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 1 2\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "references vertex -1"});
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "references vertex -1"});
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 4", "face 0 has 2 vertices"});
+  writeText(path, "v 0 0 0\nv 1 0 zero\nv 0 1 0\nf 1 2 3\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 2", "'zero'"});
+  writeText(path, "v 0 0\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 1", "v x y z"});
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/1/1 2 3\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 4", "bad face corner"});
+  writeText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999999\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "line 4", "bad face corner"});
+  writeText(path, "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "vertex 1 is not finite"});
+  std::string big = "v 0 0 0\nf";
+  for (int k = 0; k < 1001; ++k) big += " 1";
+  writeText(path, big + "\n");
+  expectGeometryError([&] { loadMesh(path); }, {path, "face 0 has 1001 vertices", "at most 1000"});
+}
+
+TEST(MeshIo, ShippedTorusLoads) {
+  const TriangleMesh m = loadMesh(std::string(TRICAM_DATA_DIR) + "/meshes/torus.ply");
+  EXPECT_EQ(m.vertices.size(), 1152u);
+  EXPECT_EQ(m.faces.size(), 2304u);  // 1152 quads
+  ASSERT_EQ(m.uvs.size(), 1152u);
+  EXPECT_EQ(m.vertices[1], Eigen::Vector3f(0.081250f, 0.f, 0.005694f));
+  EXPECT_EQ(m.uvs[1], Eigen::Vector2f(0.f, 0.04167f));
+  EXPECT_EQ(m.faces.back(), (std::array<int, 3>{1151, 0, 1128}));
 }
 
 }  // namespace

@@ -955,7 +955,8 @@ TEST(MeshIo, AsciiPlyWithIntegerAndDoubleProperties) {
   const std::string tiny = tmpPath("types_tiny.ply");
   writeText(tiny,
             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-            "element face 1\nproperty list uchar int vertex_indices\nend_header\n1e-50 0 0\n1 -1e-60 0\n0 1 0\n3 0 1 2\n");
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "1e-50 0 0\n1 -1e-60 0\n0 1 0\n3 0 1 2\n");
   EXPECT_EQ(loadMesh(tiny).vertices[1], Eigen::Vector3f(1, 0, 0));
   // A value outside its declared type, or not a number, names the line and the token.
   const std::string bad = tmpPath("types_bad.ply");

@@ -278,7 +278,7 @@ PlyHeader parsePlyHeader(const std::string& path, const std::string& data) {
       }
       PlyElement& e = h.elements.back();
       for (const auto& q : e.props)
-        if (q.name == p.name) fail(path, at + "element '" + e.name + "' has two properties " + quote(p.name));
+        if (q.name == p.name) fail(path, at + "element " + quote(e.name) + " has two properties " + quote(p.name));
       e.props.push_back(std::move(p));
     } else if (key == "end_header") {
       if (t.size() != 1) fail(path, at + "unexpected text after 'end_header'");
@@ -378,7 +378,7 @@ class PlyData {
   }
 
   /// "element 'vertex' 12" for messages.
-  std::string elementName() const { return "element '" + element_->name + "' " + std::to_string(index_); }
+  std::string elementName() const { return "element " + quote(element_->name) + " " + std::to_string(index_); }
   /// "element 'vertex' 12: " for messages, or nothing outside the elements.
   std::string where() const { return element_ ? elementName() + ": " : std::string(); }
 
@@ -458,8 +458,8 @@ ParsedMesh parsePly(const std::string& path, const std::string& data) {
       for (const auto& p : e.props) per += in.ascii() ? 2 : plySize(p.list ? p.countType : p.type);
       if (per == 0 || e.count == 0) continue;
       if (e.count > (avail - need) / per) {
-        fail(path, lineAt(e.line) + "the header declares " + std::to_string(e.count) + " '" + e.name +
-                       "' elements of at least " + std::to_string(per) + " bytes each but only " +
+        fail(path, lineAt(e.line) + "the header declares " + std::to_string(e.count) + " " + quote(e.name) +
+                       " elements of at least " + std::to_string(per) + " bytes each but only " +
                        std::to_string(in.remaining()) + " bytes of data follow it");
       }
       need += e.count * per;
@@ -599,18 +599,18 @@ ParsedMesh parseObj(const std::string& path, const std::string& data) {
       }
       for (std::size_t k = 1; k < t.size(); ++k) {
         // v, v/vt, v/vt/vn or v//vn
+        constexpr auto npos = std::string_view::npos;
         const std::string_view c = t[k];
         const std::size_t s1 = c.find('/');
-        const std::size_t s2 = s1 == std::string_view::npos ? s1 : c.find('/', s1 + 1);
-        if (s2 != std::string_view::npos && c.find('/', s2 + 1) != std::string_view::npos)
-          fail(path, at + "bad face corner " + quote(c));
+        const std::size_t s2 = s1 == npos ? s1 : c.find('/', s1 + 1);
+        if (s2 != npos && c.find('/', s2 + 1) != npos) fail(path, at + "bad face corner " + quote(c));
         const std::string_view fv = c.substr(0, s1);
         const std::string_view fvt =
-            s1 == std::string_view::npos ? std::string_view() : c.substr(s1 + 1, s2 == std::string_view::npos ? s2 : s2 - s1 - 1);
-        const std::string_view fvn = s2 == std::string_view::npos ? std::string_view() : c.substr(s2 + 1);
+            s1 == npos ? std::string_view() : c.substr(s1 + 1, s2 == npos ? npos : s2 - s1 - 1);
+        const std::string_view fvn = s2 == npos ? std::string_view() : c.substr(s2 + 1);
         long long iv = 0, ivt = 0, ivn = 0;
         if (!parseNumber(fv, iv) || (!fvt.empty() && !parseNumber(fvt, ivt)) ||
-            (s2 != std::string_view::npos && !parseNumber(fvn, ivn)))
+            (s2 != npos && !parseNumber(fvn, ivn)))
           fail(path, at + "bad face corner " + quote(c));
         // 1-based; negative counts back from the latest 'v' (−1 is the latest). 0 maps to −1, reported later.
         const auto nv = static_cast<long long>(m.vertices.size());

@@ -44,13 +44,15 @@ case "$mode" in
     # One clang build with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer's coverage
     # instrumentation) runs the whole CTest suite, then each fuzz target for TRICAM_FUZZ_SECONDS (default 30)
     # on a copy of its corpus; a crash, leak, input over 1 s or over 1 GB fails. Findings are written to
-    # $asan/fuzz-findings; copy each into test/fuzz/regressions/<target>/, which plain CTest replays.
+    # $asan/fuzz-work/findings/<target>/; copy each into test/fuzz/regressions/<target>/, which plain CTest replays.
     # (The Python module is left out: the interpreter is not instrumented; the suites test the same code.)
     if [ "${TRICAM_SKIP_SANITIZERS:-0}" != "1" ]; then
       asan="$build-asan"
       san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -fsanitize=fuzzer-no-link"
       t0=$(date +%s)
-      CC=clang CXX=clang++ cmake -S "$here" -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRICAM_BUILD_BENCHMARKS=OFF \
+      # -O1 -g1: the usual sanitizer settings (line tables for the reports), and quicker to build than -O2 -g.
+      CC=clang CXX=clang++ cmake -S "$here" -B "$asan" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
+            -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DTRICAM_BUILD_BENCHMARKS=OFF \
             -DTRICAM_BUILD_PYTHON=OFF -DTRICAM_BUILD_FUZZERS=ON -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
             -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$asan.configure.log"
       cmake --build "$asan" -j"$jobs" > "$asan.build.log" || { tail -50 "$asan.build.log"; exit 1; }

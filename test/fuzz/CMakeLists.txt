@@ -41,4 +41,4 @@ endforeach()
 
 # The seed archives (recordings of a tiny rig, view inputs); run by hand: tricam-fuzz-make-seeds OUT_DIR.
 add_executable(tricam-fuzz-make-seeds make_seeds.cpp)
-target_link_libraries(tricam-fuzz-make-seeds PRIVATE tricam_devices tricam_cloud)
+target_link_libraries(tricam-fuzz-make-seeds PRIVATE tricam_devices tricam_cloud pcl_io)

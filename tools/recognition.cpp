@@ -154,7 +154,13 @@ int classifyCloud(const tricam::cli::Args& args) {
     if (!has(field)) throw std::runtime_error(path + ": no field '" + field + "' (needs x, y, z and rgb or rgba)");
   if (!has("rgba") && !has("rgb")) throw std::runtime_error(path + ": no field 'rgb' or 'rgba' (the colour histogram needs it)");
   if (static_cast<std::size_t>(blob.width) * blob.height == 0) throw std::runtime_error(path + ": the cloud is empty (0 points)");
-  if (reader.read(path, blob) < 0)
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob);
+  } catch (const std::exception&) {  // PCL's parser throws on some malformed lines (std::out_of_range)
+    rc = -1;
+  }
+  if (rc < 0)
     throw std::runtime_error(path + ": cannot read it as a PCD file (the point data is truncated or damaged)");
   Cloud cloud;
   pcl::fromPCLPointCloud2(blob, cloud);

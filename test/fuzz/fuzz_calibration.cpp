@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view in = fuzz::bytesOf(data, size);
   const std::size_t first = in.rfind(fuzz::kSection, 0) == 0 ? 0 : in.find(std::string("\n").append(fuzz::kSection));
   const std::vector<std::string> text = lines(in.substr(0, first));
-  fuzz::expectCleanErrors([&] {
+  fuzz::expectCleanErrors(fuzz::bytesOf(data, size), [&] {
     if (text.size() < 2) return;
     char* end = nullptr;
     const double square = std::strtod(text[1].c_str(), &end);

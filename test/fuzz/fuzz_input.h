@@ -121,28 +121,31 @@ inline std::string unpackInto(const std::string& sub, std::string_view archive) 
   std::abort();
 }
 
-inline void checkMessage(const char* what) {
+/// Stops on a message with OpenCV's or PCL's own text in it ("OpenCV(4.6.0) ./modules/...: error: (-215...",
+/// "... @ 127 : ..."), unless that text comes from the input itself (a message may quote what it rejects).
+inline void checkMessage(const char* what, std::string_view input) {
   const std::string_view m(what);
   if (m.empty()) finding("empty error message", what);
-  // OpenCV's own text: "OpenCV(4.6.0) ./modules/...: error: (-215:Assertion failed) ... in function '...'"
-  // (a message may quote the file's content, so only the version and error-code form count).
+  auto quoted = [&](std::size_t at, std::size_t len) { return input.find(m.substr(at, len)) != std::string_view::npos; };
   for (std::size_t at = m.find("OpenCV("); at != std::string_view::npos; at = m.find("OpenCV(", at + 1))
-    if (at + 7 < m.size() && m[at + 7] >= '0' && m[at + 7] <= '9') finding("OpenCV message passed through", what);
-  if (m.find(": error: (-") != std::string_view::npos) finding("OpenCV message passed through", what);
-  // PCL's exceptions append " in FUNCTION in FILE @ LINE : MESSAGE"; a source line number is never for users.
+    if (at + 7 < m.size() && m[at + 7] >= '0' && m[at + 7] <= '9' && !quoted(at, 8))
+      finding("OpenCV message passed through", what);
+  if (const std::size_t at = m.find(": error: (-"); at != std::string_view::npos && !quoted(at, 11))
+    finding("OpenCV message passed through", what);
   for (std::size_t at = m.find(" @ "); at != std::string_view::npos; at = m.find(" @ ", at + 1))
-    if (at + 3 < m.size() && m[at + 3] >= '0' && m[at + 3] <= '9') finding("source location in message", what);
+    if (at + 3 < m.size() && m[at + 3] >= '0' && m[at + 3] <= '9' && !quoted(at, 4))
+      finding("source location in message", what);
 }
 
 /// Runs `f`, accepting the errors a reader documents (std::runtime_error with a clean message).
 template <class F>
-void expectCleanErrors(F&& f) {
+void expectCleanErrors(std::string_view input, F&& f) {
   try {
     f();
   } catch (const cv::Exception& e) {
     finding("cv::Exception", e.what());
   } catch (const std::runtime_error& e) {
-    checkMessage(e.what());
+    checkMessage(e.what(), input);
   } catch (const std::bad_alloc& e) {
     finding("std::bad_alloc", e.what());
   } catch (const std::exception& e) {

@@ -8,6 +8,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view in = tricam::fuzz::bytesOf(data, size);
   const bool ply = in.rfind("ply", 0) == 0;
   const std::string path = tricam::fuzz::Scratch::instance().write(ply ? "mesh.ply" : "mesh.obj", in);
-  tricam::fuzz::expectCleanErrors([&] { tricam::sim::loadMesh(path); });
+  tricam::fuzz::expectCleanErrors(tricam::fuzz::bytesOf(data, size), [&] { tricam::sim::loadMesh(path); });
   return 0;
 }

@@ -8,7 +8,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace tricam;
   const std::string dir = fuzz::unpackInto("rec", fuzz::bytesOf(data, size));
-  fuzz::expectCleanErrors([&] {
+  fuzz::expectCleanErrors(fuzz::bytesOf(data, size), [&] {
     const RecordingReader reader(dir);
     for (std::size_t k = 0; k < reader.frames(); ++k) {
       const RawFrameSet::ConstPtr set = reader.read(k);

@@ -7,7 +7,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace tricam;
   const std::string path = fuzz::Scratch::instance().write("rig.yaml", fuzz::bytesOf(data, size));
-  fuzz::expectCleanErrors([&] {
+  fuzz::expectCleanErrors(fuzz::bytesOf(data, size), [&] {
     const Rig rig = Rig::load(path);
     // A loaded rig is fit to fuse with: the per-calibration precomputation must accept it.
     // (Sizes are bounded here only to keep each input fast; the rig reader bounds them itself.)

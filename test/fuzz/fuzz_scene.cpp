@@ -18,6 +18,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return root + "/scenes/scene.yaml";
   }();
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  tricam::fuzz::expectCleanErrors([&] { tricam::sim::Scene::load(path); });
+  tricam::fuzz::expectCleanErrors(tricam::fuzz::bytesOf(data, size), [&] { tricam::sim::Scene::load(path); });
   return 0;
 }

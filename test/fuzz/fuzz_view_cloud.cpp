@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace tricam;
   using namespace tricam::view;
   const std::string_view in = fuzz::bytesOf(data, size);
-  fuzz::expectCleanErrors([&] {
+  fuzz::expectCleanErrors(fuzz::bytesOf(data, size), [&] {
     Cloud cloud;
     ModeSpec mode;
     int cameras = 0;

@@ -274,11 +274,17 @@ void checkPcdFile(const std::string& path) {
   Eigen::Quaternionf orientation;
   int version = 0, type = 0;
   unsigned int data_idx = 0;
+  int rc = -1;
   {
     const QuietStderr quiet;
-    if (reader.readHeader(path, header, origin, orientation, version, type, data_idx) < 0 || header.fields.empty())
-      throw std::runtime_error(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
+    try {
+      rc = reader.readHeader(path, header, origin, orientation, version, type, data_idx);
+    } catch (const std::exception&) {  // PCL's header parser throws std::out_of_range on some malformed lines
+      rc = -1;
+    }
   }
+  if (rc < 0 || header.fields.empty())
+    throw std::runtime_error(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
   const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
   if (points == 0) throw std::runtime_error(path + ": the cloud is empty (0 points)");
   const std::uint64_t bytes = points * header.point_step;

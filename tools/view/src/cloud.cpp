@@ -163,7 +163,13 @@ Cloud loadCloud(const std::string& path, const std::vector<std::string>& scalar_
   checkPcdPath(path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
-  if (reader.read(path, blob) < 0 || blob.fields.empty())
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob);
+  } catch (const std::exception&) {  // PCL's parser throws on some malformed lines (std::out_of_range)
+    rc = -1;
+  }
+  if (rc < 0 || blob.fields.empty())
     throw InputError(path + ": cannot read it as a PCD file (bad header, or the point data is truncated)");
   Cloud c;
   c.path = path;

@@ -37,9 +37,15 @@ case "$mode" in
     "$build/bin/tricam-grab" --frames 10 --out "${TRICAM_OUT:-tricam_out}"
     ;;
   test)
+    # Each stage prints its time at the end ("stage times:").
+    times=()
+    stage() { times+=("$1 $(( $(date +%s) - t_stage )) s"); t_stage=$(date +%s); }
+    t_stage=$(date +%s)
     cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTRICAM_BUILD_TESTS=ON -DTRICAM_BUILD_BENCHMARKS=ON "${py[@]}"
     cmake --build "$build" -j"$jobs"
+    stage "build"
     (cd "$build" && ctest --output-on-failure -j"$jobs")
+    stage "CTest"
     # ---- Sanitizers and fuzzing (TRICAM_SKIP_SANITIZERS=1 skips this stage).
     # One clang build with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer's coverage
     # instrumentation) runs the whole CTest suite, then each fuzz target for TRICAM_FUZZ_SECONDS (default 30)
@@ -49,22 +55,20 @@ case "$mode" in
     if [ "${TRICAM_SKIP_SANITIZERS:-0}" != "1" ]; then
       asan="$build-asan"
       san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -fsanitize=fuzzer-no-link"
-      t0=$(date +%s)
       # -O1 -g1: the usual sanitizer settings (line tables for the reports), and quicker to build than -O2 -g.
       CC=clang CXX=clang++ cmake -S "$here" -B "$asan" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
             -DCMAKE_C_FLAGS_RELEASE="-O1 -g1" -DTRICAM_BUILD_BENCHMARKS=OFF \
             -DTRICAM_BUILD_PYTHON=OFF -DTRICAM_BUILD_FUZZERS=ON -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
             -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$asan.configure.log"
       cmake --build "$asan" -j"$jobs" > "$asan.build.log" || { tail -50 "$asan.build.log"; exit 1; }
-      t1=$(date +%s)
+      stage "sanitizer build"
       export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
       export LSAN_OPTIONS="suppressions=$here/test/sanitizers/lsan.supp:print_suppressions=0"
       export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$here/test/sanitizers/ubsan.supp"
       (cd "$asan" && ctest --output-on-failure -j"$jobs")
-      t2=$(date +%s)
+      stage "sanitizer CTest"
       bash "$here/test/fuzz/run_all.sh" "$asan/bin" "$asan/fuzz-work" "${TRICAM_FUZZ_SECONDS:-30}" "$jobs"
-      t3=$(date +%s)
-      echo "sanitizer stage: build $((t1 - t0)) s, CTest $((t2 - t1)) s, fuzzing $((t3 - t2)) s"
+      stage "fuzzing"
       unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
     fi
     # ---- Threads under ThreadSanitizer (TRICAM_SKIP_TSAN=1 skips): the grabber's start/stop, stop-from-
@@ -82,7 +86,9 @@ case "$mode" in
       "$tsan/bin/tricam-test-recognition" --gtest_filter="${TRICAM_TSAN_RECOGNITION:-Experiment.ConditionsShareThePosesAndSplitByBarColour}"
       "$tsan/bin/tricam-test-sim" --gtest_filter="${TRICAM_TSAN_SIM:-VirtualRigDeterminism.*}"
       unset TSAN_OPTIONS
+      stage "ThreadSanitizer"
     fi
+    echo "stage times: $(IFS=,; echo "${times[*]}")"
     ;;
   *)
     echo "usage: bash tools/setup.sh main|test [build-dir]" >&2

@@ -262,9 +262,10 @@ TEST(Sr4000Device, RejectsBadSpecs) {
       {"sr4000:usb", "sr4000:usb: cannot parse"},
       {"kinect", "kinect: not an SR4000 device string"},
   };
-  for (const auto& [spec, expected] : cases) {
+  for (const auto& c : cases) {
+    const std::string& spec = c.first;
     const std::string msg = deviceError([&] { makeSr4000Device(spec, HardwareConfig(), rig); });
-    EXPECT_NE(msg.find(expected), std::string::npos) << spec << " → " << msg;
+    EXPECT_NE(msg.find(c.second), std::string::npos) << spec << " → " << msg;
   }
 }
 

@@ -3,6 +3,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Time limits (seconds) of the slower tests, scaled in sanitizer builds, which run several times slower.
+set(tricam_timeout_scale 1)
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
+  set(tricam_timeout_scale 5)
+endif()
+foreach(t 120 240 900)
+  math(EXPR TRICAM_TIMEOUT_${t} "${t} * ${tricam_timeout_scale}")
+endforeach()
+
 # Header-only helpers shared by the suites: camera models and a synthetic scene with exact visibility.
 add_library(tricam_test_support INTERFACE)
 target_include_directories(tricam_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
@@ -23,7 +32,7 @@ add_subdirectory(fuzz)
 add_test(NAME package.find_package_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer-work)
-set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 900)
+set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_900})
 
 # Every kernel path on this machine: the suites that run the kernels again with the AVX2 and the SSE2 copies
 # (TRICAM_SIMD caps the level; on a CPU without AVX-512 or AVX2 they repeat a narrower path).

@@ -62,14 +62,17 @@ case "$mode" in
             -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$asan.configure.log"
       cmake --build "$asan" -j"$jobs" > "$asan.build.log" || { tail -50 "$asan.build.log"; exit 1; }
       stage "sanitizer build"
-      export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+      # Third-party findings left out: PCL 1.13's OUR-CVFH frees with delete what it allocated with malloc
+      # (alloc_dealloc_mismatch), and OpenCV's gphoto2 camera backend leaks its USB scan (not loaded).
+      export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:alloc_dealloc_mismatch=0"
+      export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
       export LSAN_OPTIONS="suppressions=$here/test/sanitizers/lsan.supp:print_suppressions=0"
       export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$here/test/sanitizers/ubsan.supp"
       (cd "$asan" && ctest --output-on-failure -j"$jobs")
       stage "sanitizer CTest"
       bash "$here/test/fuzz/run_all.sh" "$asan/bin" "$asan/fuzz-work" "${TRICAM_FUZZ_SECONDS:-30}" "$jobs"
       stage "fuzzing"
-      unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
+      unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS OPENCV_VIDEOIO_PRIORITY_GPHOTO2
     fi
     # ---- Threads under ThreadSanitizer (TRICAM_SKIP_TSAN=1 skips): the grabber's start/stop, stop-from-
     # callback, fault, trigger and playback tests; the recognition runner's worker pool; the virtual rig's

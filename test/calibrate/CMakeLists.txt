@@ -74,7 +74,7 @@ add_test(NAME calib.virtual.record
          COMMAND ${CMAKE_COMMAND} -DMODE=record -DGRAB=$<TARGET_FILE:tricam-grab>
                  -DSCENE=${TRICAM_DATA_DIR}/scenes/checkerboard.yaml -DFRAMES=24 -DDIR=${virtual_rec}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cmake)
-set_tests_properties(calib.virtual.record PROPERTIES FIXTURES_SETUP calib_virtual_recording TIMEOUT 120)
+set_tests_properties(calib.virtual.record PROPERTIES FIXTURES_SETUP calib_virtual_recording TIMEOUT ${TRICAM_TIMEOUT_120})
 # The acceptance: the sector-based corner detector on the CCDs too and the joint refinement (with the default
 # classic detector on 1024x768 the CCD corners are off by 0.24 px RMS and the principal points miss by 1-2.5 px).
 add_test(NAME calib.virtual.acceptance
@@ -83,7 +83,7 @@ add_test(NAME calib.virtual.acceptance
                  -DTRUTH=${TRICAM_DATA_DIR}/rigs/tricam.yaml -DOUT=${CMAKE_CURRENT_BINARY_DIR}/virtual_rig_calibrated.yaml
                  "-DARGS=--board;8x6;--square;0.06;--detector;left=sb;--detector;right=sb;--joint"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/virtual_rig.cmake)
-set_tests_properties(calib.virtual.acceptance PROPERTIES FIXTURES_REQUIRED calib_virtual_recording TIMEOUT 240)
+set_tests_properties(calib.virtual.acceptance PROPERTIES FIXTURES_REQUIRED calib_virtual_recording TIMEOUT ${TRICAM_TIMEOUT_240})
 # The checker must be able to fail: a rig 0.6 % off in the ToF's fx and 2.5 mm off in the left camera's t.
 add_test(NAME calib.virtual.compare_detects_errors
          COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1

@@ -22,6 +22,6 @@ foreach(tool IN LISTS _tools)
              COMMAND ${CMAKE_COMMAND} -DTOOL=${exe} -DEXE=$<TARGET_FILE:${exe}> -DSELECT=${select}
                      -DCASES=${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cases -DDATA=${TRICAM_DATA_DIR}
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${select}-${tool} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cases.cmake)
-    set_tests_properties(${name} PROPERTIES TIMEOUT 120 ENVIRONMENT "TRICAM_DATA_DIR=${TRICAM_DATA_DIR}")
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_120} ENVIRONMENT "TRICAM_DATA_DIR=${TRICAM_DATA_DIR}")
   endforeach()
 endforeach()

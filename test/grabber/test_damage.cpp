@@ -429,11 +429,13 @@ TEST_F(RecordingDamage, Version1RecordingsWithoutTheCrcStillPlay) {
 // ---------------------------------------------------------------------------------------------------------
 // tricam-grab killed while recording the virtual rig (rendered as fast as possible, so the frame set
 // numbers are the rendered frames'): every kill leaves a recording that plays to its last complete set,
-// and that set is the one the virtual rig renders.
+// and that set is the one the virtual rig renders. The kill moments are random but tied to progress, so that
+// they fall at the same places on a fast machine and under a sanitizer: once the index holds a random number
+// (0–3) of complete sets, a random 0–400 ms later (the first run is killed before any set is complete).
 TEST(RecordingCrash, TricamGrabKilledWhileRecordingPlaysToTheLastCompleteSet) {
   const std::string scene = kData + "/scenes/paper_fig7.yaml";
   std::mt19937 rng(4242);
-  std::uniform_int_distribution<int> delay_ms(300, 2600);
+  std::uniform_int_distribution<int> delay_ms(0, 400), sets_before(0, 3);
   sim::Scene sc = sim::Scene::load(scene);
   sim::VirtualRig vrig(sc, 2);
   std::size_t best = 0;
@@ -441,7 +443,9 @@ TEST(RecordingCrash, TricamGrabKilledWhileRecordingPlaysToTheLastCompleteSet) {
     const std::string dir = kTmp + "/damage_killed_" + std::to_string(run);
     fs::remove_all(dir);
     const int ms = delay_ms(rng);
-    SCOPED_TRACE("run " + std::to_string(run) + ", killed after " + std::to_string(ms) + " ms");
+    const int wait_sets = run == 0 ? -1 : sets_before(rng);
+    SCOPED_TRACE("run " + std::to_string(run) + ", killed " + std::to_string(ms) + " ms after " +
+                 std::to_string(std::max(wait_sets, 0)) + " complete sets");
     const std::string device = "virtual:" + scene + "?realtime=0";
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
@@ -452,6 +456,13 @@ TEST(RecordingCrash, TricamGrabKilledWhileRecordingPlaysToTheLastCompleteSet) {
       ::execl(TRICAM_GRAB, TRICAM_GRAB, "--device", device.c_str(), "--frames", "1000", "--no-pcd", "--record",
               dir.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
+    }
+    // Wait (at most 60 s) until the index has `wait_sets` complete lines after its two header lines.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (wait_sets >= 0 && std::chrono::steady_clock::now() < deadline) {
+      const std::string idx = fs::exists(dir + "/index.csv") ? slurp(dir + "/index.csv") : std::string();
+      if (static_cast<int>(std::count(idx.begin(), idx.end(), '\n')) >= 2 + wait_sets) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     ASSERT_EQ(::kill(pid, SIGKILL), 0);

@@ -21,7 +21,7 @@ add_dependencies(tricam-test-view-render tricam-view)
 # so a server another test starts could take the number ours just freed, and XvfbStartedAndStopped (whose
 # server's socket must be gone after the tool exits) would see that server's socket instead.
 gtest_discover_tests(tricam-test-view-render TEST_PREFIX "view.render." DISCOVERY_MODE PRE_TEST
-                     PROPERTIES TIMEOUT 120 RESOURCE_LOCK xserver)
+                     PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_120} RESOURCE_LOCK xserver)
 
 # ---- bad input: each case is two tests, the exit status (WILL_FAIL) and the message
 set(VIEW_FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
@@ -64,7 +64,7 @@ view_bad_input(no_xvfb "DISPLAY is not set and Xvfb is not on PATH" ${F}/bands.p
 set(VIEW_REC ${CMAKE_CURRENT_BINARY_DIR}/view_recording)
 add_test(NAME view.recording.make
          COMMAND sh -c "rm -rf '${VIEW_REC}' && $<TARGET_FILE:tricam-grab> --frames 2 --no-pcd --record '${VIEW_REC}'")
-set_tests_properties(view.recording.make PROPERTIES FIXTURES_SETUP view_recording TIMEOUT 120)
+set_tests_properties(view.recording.make PROPERTIES FIXTURES_SETUP view_recording TIMEOUT ${TRICAM_TIMEOUT_120})
 add_test(NAME view.recording.grid
          COMMAND sh -c "rm -f '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png' && $<TARGET_FILE:tricam-view> '${VIEW_REC}#1' --view grid --mode validity --out '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png' && test -s '${CMAKE_CURRENT_BINARY_DIR}/rec_grid.png'")
 add_test(NAME view.recording.left_view

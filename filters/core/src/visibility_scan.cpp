@@ -134,8 +134,10 @@ struct LineScan {
 
 inline bool finiteKey(float a) { return std::fabs(a) <= std::numeric_limits<float>::max(); }
 
-/// ⌊x⌋ for finite x of moderate size (image coordinates), without a library call.
+/// ⌊x⌋ without a library call. A float of magnitude 2^23 or more is a whole number already, and NaN stays NaN
+/// (the int conversion would be undefined for both).
 inline float floorFast(float x) {
+  if (!(std::fabs(x) < 8388608.0f)) return x;
   const float t = static_cast<float>(static_cast<int>(x));
   return t > x ? t - 1.0f : t;
 }

@@ -12,6 +12,14 @@ foreach(t 120 240 900)
   math(EXPR TRICAM_TIMEOUT_${t} "${t} * ${tricam_timeout_scale}")
 endforeach()
 
+# In sanitizer builds the tests that render through VTK run without leak checking (memory errors are still
+# caught): Mesa's OpenGL driver, which VTK loads, leaks and is unloaded before LeakSanitizer reports, so its
+# frames cannot be named in a suppression.
+set(TRICAM_RENDER_TEST_ENV "")
+if(tricam_timeout_scale GREATER 1)
+  set(TRICAM_RENDER_TEST_ENV ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::detect_leaks=0")
+endif()
+
 # Header-only helpers shared by the suites: camera models and a synthetic scene with exact visibility.
 add_library(tricam_test_support INTERFACE)
 target_include_directories(tricam_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)

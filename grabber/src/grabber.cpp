@@ -204,7 +204,7 @@ void TricamGrabber::start() {
   ended_ = 0;
   const std::size_t streams = rig_.cameras.size() + 1;
   live_.clear();
-  for (const auto& d : devices_) live_.push_back(!d->blocking() && d->framesPerSecond() > 0);
+  for (const auto& d : devices_) live_.push_back(d->sensor() && !d->blocking() && d->framesPerSecond() > 0);
   device_ended_.assign(devices_.size(), false);
   const double now = nowSeconds();
   last_arrival_.assign(streams, now);

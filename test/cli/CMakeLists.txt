@@ -23,5 +23,8 @@ foreach(tool IN LISTS _tools)
                      -DCASES=${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cases -DDATA=${TRICAM_DATA_DIR}
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${select}-${tool} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cases.cmake)
     set_tests_properties(${name} PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_120} ENVIRONMENT "TRICAM_DATA_DIR=${TRICAM_DATA_DIR}")
+    if(tool STREQUAL "view")
+      set_tests_properties(${name} PROPERTIES RESOURCE_LOCK xserver ${TRICAM_RENDER_TEST_ENV})
+    endif()
   endforeach()
 endforeach()

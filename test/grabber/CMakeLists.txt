@@ -45,6 +45,7 @@ if(PCL_PCD2PNG AND PCL_PASSTHROUGH)
     add_test(NAME pcltools.viewer_loads_validity_cloud
              COMMAND sh -c "timeout 10 stdbuf -o0 -e0 ${XVFB_RUN} -a ${PCL_VIEWER} '${_grab_out}/000000_fused.pcd'; exit 0")
     set_tests_properties(pcltools.viewer_loads_validity_cloud PROPERTIES FIXTURES_REQUIRED grab_pcd RESOURCE_LOCK xserver
+                         ${TRICAM_RENDER_TEST_ENV}
       PASS_REGULAR_EXPRESSION "25344 points.*Available dimensions: x y z rgba visible occluded source amplitude confidence mixed")
   endif()
   set_tests_properties(pcltools.pcd2png_rgba pcltools.pcd2png_fused PROPERTIES PASS_REGULAR_EXPRESSION "25344 points")

@@ -21,7 +21,7 @@ add_dependencies(tricam-test-view-render tricam-view)
 # so a server another test starts could take the number ours just freed, and XvfbStartedAndStopped (whose
 # server's socket must be gone after the tool exits) would see that server's socket instead.
 gtest_discover_tests(tricam-test-view-render TEST_PREFIX "view.render." DISCOVERY_MODE PRE_TEST
-                     PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_120} RESOURCE_LOCK xserver)
+                     PROPERTIES TIMEOUT ${TRICAM_TIMEOUT_120} RESOURCE_LOCK xserver ${TRICAM_RENDER_TEST_ENV})
 
 # ---- bad input: each case is two tests, the exit status (WILL_FAIL) and the message
 set(VIEW_FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
@@ -72,5 +72,5 @@ add_test(NAME view.recording.left_view
 add_test(NAME view.recording.bad_frame
          COMMAND sh -c "$<TARGET_FILE:tricam-view> '${VIEW_REC}#7' --view grid --out '${CMAKE_CURRENT_BINARY_DIR}/rec_bad.png' 2>&1; exit 0")
 set_tests_properties(view.recording.grid view.recording.left_view view.recording.bad_frame PROPERTIES FIXTURES_REQUIRED view_recording)
-set_tests_properties(view.recording.left_view PROPERTIES RESOURCE_LOCK xserver)  # starts Xvfb (see above)
+set_tests_properties(view.recording.left_view PROPERTIES RESOURCE_LOCK xserver ${TRICAM_RENDER_TEST_ENV})  # starts Xvfb (see above)
 set_tests_properties(view.recording.bad_frame PROPERTIES PASS_REGULAR_EXPRESSION "view_recording#7: the recording has 2 complete frame sets")

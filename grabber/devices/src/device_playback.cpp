@@ -45,6 +45,7 @@ class PlaybackDevice : public Device {
     return period_ > 0 ? static_cast<float>(options_.rate / period_) : 0.f;
   }
   bool blocking() const override { return !options_.realtime; }
+  bool sensor() const override { return false; }
 
   // `control_` serialises start() and stop() across threads; the playback thread never takes it.
   void start(const DeviceCallbacks& cb) override {

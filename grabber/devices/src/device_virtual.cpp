@@ -34,6 +34,7 @@ class VirtualDevice : public Device {
   float framesPerSecond() const override { return static_cast<float>(scene_.fps); }
   // Rendering paces itself; when not real time the consumer's pace is taken (no frame is dropped).
   bool blocking() const override { return !options_.realtime; }
+  bool sensor() const override { return false; }
 
   // start() and stop() may be called from different threads (stop() from a grabber callback while the
   // user's thread is still in start()): `control_` serialises them; the capture thread never takes it.

@@ -40,8 +40,8 @@ struct GrabberOptions {
   FusionOptions fusion;
   double sync_tolerance = 0.010;  ///< seconds between a ToF frame and its colour frames
   std::size_t queue = 4;          ///< paired sets waiting for fusion
-  /// Seconds without a frame on a stream of a live device (one that neither waits for the consumer nor is
-  /// trigger based) before the stream is reported as stalled; 0 = never.
+  /// Seconds without a frame on a stream of a live sensor (Device::sensor(), neither waiting for the consumer
+  /// nor trigger based) before the stream is reported as stalled; 0 = never.
   double stall_timeout = 1.0;
 };
 

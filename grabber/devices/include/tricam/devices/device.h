@@ -64,6 +64,10 @@ class Device {
   /// True when the device waits for the consumer instead of dropping frames (playback as fast as possible):
   /// the grabber then applies back-pressure rather than dropping.
   virtual bool blocking() const { return false; }
+  /// True for sensors, whose streams can stall (a cable, a driver): the grabber reports a stream without frames
+  /// for GrabberOptions::stall_timeout. The virtual rig and playback produce frames as fast as they render or
+  /// decode, so a slow frame there is no fault.
+  virtual bool sensor() const { return true; }
 };
 
 /** \brief Starts a device's capture thread running `loop`. An exception escaping `loop` would end the process

@@ -34,6 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::size_t i = 2; i < text.size(); ++i) calib::parseImageListSpec(text[i]);
     if (first == std::string_view::npos) return;
     for (const auto& [name, bytes] : fuzz::unpack(in.substr(first + (first ? 1 : 0)))) {
+      if (bytes.empty()) continue;  // tricam-calibrate reads files; an empty one decodes to an empty image
       const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
       const cv::Mat img = cv::imdecode(buf, cv::IMREAD_GRAYSCALE);
       // Corner search time grows with the image; keep each input within the 1 s budget. The classic detector

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include <regex>
 #include <sstream>
 #include <system_error>
+#include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -266,8 +268,51 @@ void checkInputFile(const std::string& path, const std::string& what) {
   if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open it");
 }
 
+namespace {
+
+/// The point data a PCD header claims (POINTS, or WIDTH × HEIGHT, times the bytes of a point), from its text;
+/// 0 when the header does not say. PCL's header reader allocates this much before it reads any data.
+std::uint64_t claimedPcdBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::uint64_t width = 0, height = 1, points = 0, point_step = 0;
+  std::vector<std::uint64_t> sizes, counts;
+  auto numbers = [](const std::string& rest) {
+    std::vector<std::uint64_t> v;
+    std::istringstream ls(rest);
+    for (std::string t; ls >> t;) v.push_back(std::strtoull(t.c_str(), nullptr, 10));
+    return v;
+  };
+  for (int lines = 0; lines < 64 && std::getline(in, line); ++lines) {
+    const std::size_t sp = line.find(' ');
+    const std::string key = line.substr(0, sp), rest = sp == std::string::npos ? "" : line.substr(sp + 1);
+    const std::vector<std::uint64_t> v = numbers(rest);
+    if (key == "WIDTH" && !v.empty()) width = v[0];
+    if (key == "HEIGHT" && !v.empty()) height = v[0];
+    if (key == "POINTS" && !v.empty()) points = v[0];
+    if (key == "SIZE") sizes = v;
+    if (key == "COUNT") counts = v;
+    if (key == "DATA") break;
+  }
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    point_step += std::min<std::uint64_t>(sizes[i], 8) * std::min<std::uint64_t>(i < counts.size() ? counts[i] : 1, 1u << 20);
+  const std::uint64_t n = std::max(points, std::min<std::uint64_t>(width, 1u << 31) * std::min<std::uint64_t>(height, 1u << 31));
+  return std::min<std::uint64_t>(n, std::uint64_t(1) << 40) * std::min<std::uint64_t>(point_step, 1u << 24);
+}
+
+}  // namespace
+
 void checkPcdFile(const std::string& path) {
   checkInputFile(path, "a PCD file");
+  {
+    // At most what the file can hold: its size, or for compressed data (LZF) a hundred times as much.
+    std::error_code ec;
+    const std::uint64_t file = std::filesystem::file_size(path, ec);
+    const std::uint64_t claimed = claimedPcdBytes(path);
+    if (claimed > 128 * file + (1u << 20))
+      throw std::runtime_error(path + ": the header claims " + std::to_string(claimed) +
+                               " bytes of point data, more than the file can hold");
+  }
   pcl::PCLPointCloud2 header;
   pcl::PCDReader reader;
   Eigen::Vector4f origin;

@@ -275,7 +275,7 @@ namespace {
 std::uint64_t claimedPcdBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  std::uint64_t width = 0, height = 1, points = 0, point_step = 0;
+  std::uint64_t width = 0, height = 1, points = 0, point_step = 0, fields = 0;
   std::vector<std::uint64_t> sizes, counts;
   auto numbers = [](const std::string& rest) {
     std::vector<std::uint64_t> v;
@@ -290,12 +290,18 @@ std::uint64_t claimedPcdBytes(const std::string& path) {
     if (key == "WIDTH" && !v.empty()) width = v[0];
     if (key == "HEIGHT" && !v.empty()) height = v[0];
     if (key == "POINTS" && !v.empty()) points = v[0];
+    if (key == "FIELDS") {
+      std::istringstream ls(rest);
+      for (std::string t; ls >> t;) ++fields;
+    }
     if (key == "SIZE") sizes = v;
     if (key == "COUNT") counts = v;
     if (key == "DATA") break;
   }
   for (std::size_t i = 0; i < sizes.size(); ++i)
     point_step += std::min<std::uint64_t>(sizes[i], 8) * std::min<std::uint64_t>(i < counts.size() ? counts[i] : 1, 1u << 20);
+  // Without (or with a short) SIZE line the reader still gives each field some bytes: count 8 per field.
+  point_step = std::max(point_step, 8 * std::min<std::uint64_t>(fields, 1u << 16));
   const std::uint64_t n = std::max(points, std::min<std::uint64_t>(width, 1u << 31) * std::min<std::uint64_t>(height, 1u << 31));
   return std::min<std::uint64_t>(n, std::uint64_t(1) << 40) * std::min<std::uint64_t>(point_step, 1u << 24);
 }

@@ -275,7 +275,7 @@ namespace {
 std::uint64_t claimedPcdBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  std::uint64_t width = 0, height = 1, points = 0, point_step = 0, fields = 0;
+  std::uint64_t width = 0, height = 0, points = 0, point_step = 0, fields = 0;
   std::vector<std::uint64_t> sizes, counts;
   auto numbers = [](const std::string& rest) {
     std::vector<std::uint64_t> v;
@@ -287,9 +287,9 @@ std::uint64_t claimedPcdBytes(const std::string& path) {
     const std::size_t sp = line.find(' ');
     const std::string key = line.substr(0, sp), rest = sp == std::string::npos ? "" : line.substr(sp + 1);
     const std::vector<std::uint64_t> v = numbers(rest);
-    if (key == "WIDTH" && !v.empty()) width = v[0];
-    if (key == "HEIGHT" && !v.empty()) height = v[0];
-    if (key == "POINTS" && !v.empty()) points = v[0];
+    if (key == "WIDTH" && !v.empty()) width = std::max(width, v[0]);  // the largest, if given twice
+    if (key == "HEIGHT" && !v.empty()) height = std::max(height, v[0]);  // the largest, if given twice
+    if (key == "POINTS" && !v.empty()) points = std::max(points, v[0]);  // the largest, if given twice
     if (key == "FIELDS") {
       std::istringstream ls(rest);
       for (std::string t; ls >> t;) ++fields;

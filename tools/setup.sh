@@ -71,10 +71,8 @@ case "$mode" in
       (cd "$asan" && ctest --output-on-failure -j"$jobs")
       stage "sanitizer CTest"
       # A fixed seed and input count (the same inputs each run), capped at TRICAM_FUZZ_SECONDS per target.
-      # view_cloud is left out here: PCL 1.13's PCD reader corrupts memory on some damaged headers (an open
-      # finding, test/fuzz/README.md); its corpora are still replayed by CTest.
       TRICAM_FUZZ_RUNS=${TRICAM_FUZZ_RUNS:-20000} bash "$here/test/fuzz/run_all.sh" "$asan/bin" "$asan/fuzz-work" \
-        "${TRICAM_FUZZ_SECONDS:-60}" "$jobs" rig hardware scene mesh recording calibration
+        "${TRICAM_FUZZ_SECONDS:-60}" "$jobs"
       stage "fuzzing"
       unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS OPENCV_VIDEOIO_PRIORITY_GPHOTO2
     fi

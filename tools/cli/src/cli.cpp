@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <system_error>
@@ -306,10 +307,71 @@ std::uint64_t claimedPcdBytes(const std::string& path) {
   return std::min<std::uint64_t>(n, std::uint64_t(1) << 40) * std::min<std::uint64_t>(point_step, 1u << 24);
 }
 
+/// The header's shape, checked before PCL parses it (PCL's reader corrupts memory on some damaged headers):
+/// printable lines; FIELDS, SIZE, TYPE, WIDTH, POINTS and DATA present and each key at most once; SIZE, TYPE and
+/// COUNT with one valid entry per field; whole numbers for WIDTH, HEIGHT and POINTS; a known DATA kind.
+/// Returns "" or what is wrong.
+std::string pcdHeaderError(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::map<std::string, std::vector<std::string>> keys;
+  auto isNumber = [](const std::string& t) {
+    return !t.empty() && t.size() <= 10 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  for (int n = 1; n <= 64 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    for (const char c : line)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e)
+        return "header line " + std::to_string(n) + " holds a byte that is not printable text";
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    static const char* const kKeys[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                                        "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys))
+      return "header line " + std::to_string(n) + ": unknown key '" + key.substr(0, 20) + "'";
+    if (keys.count(key)) return "header line " + std::to_string(n) + ": " + key + " given twice";
+    std::vector<std::string>& v = keys[key];
+    for (std::string t; ls >> t;) v.push_back(t);
+    if (key == "DATA") break;
+  }
+  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "POINTS", "DATA"})
+    if (!keys.count(k)) return std::string("the header has no ") + k + " line";
+  const std::size_t fields = keys["FIELDS"].size();
+  if (fields == 0) return "FIELDS names no field";
+  if (keys["SIZE"].size() != fields || keys["TYPE"].size() != fields ||
+      (keys.count("COUNT") && keys["COUNT"].size() != fields))
+    return "SIZE, TYPE and COUNT need one entry per field (" + std::to_string(fields) + ")";
+  for (std::size_t i = 0; i < fields; ++i) {
+    const std::string& z = keys["SIZE"][i];
+    const std::string& t = keys["TYPE"][i];
+    if (z != "1" && z != "2" && z != "4" && z != "8") return "SIZE: expected 1, 2, 4 or 8, got '" + z.substr(0, 20) + "'";
+    if (t != "I" && t != "U" && t != "F") return "TYPE: expected I, U or F, got '" + t.substr(0, 20) + "'";
+    if (keys.count("COUNT")) {
+      const std::string& c = keys["COUNT"][i];
+      if (!isNumber(c) || std::stoull(c) < 1 || std::stoull(c) > (1u << 20))
+        return "COUNT: expected a whole number from 1 to 1048576, got '" + c.substr(0, 20) + "'";
+    }
+  }
+  for (const char* k : {"WIDTH", "HEIGHT", "POINTS"})
+    if (keys.count(k) && (keys[k].size() != 1 || !isNumber(keys[k][0]) || std::stoull(keys[k][0]) > 0xffffffffull))
+      return std::string(k) + ": expected one whole number";
+  if (keys.count("HEIGHT") &&
+      std::stoull(keys["WIDTH"][0]) * std::stoull(keys["HEIGHT"][0]) != std::stoull(keys["POINTS"][0]))
+    return "POINTS differs from WIDTH x HEIGHT";
+  const std::vector<std::string>& d = keys["DATA"];
+  if (d.size() != 1 || (d[0] != "ascii" && d[0] != "binary" && d[0] != "binary_compressed"))
+    return "DATA: expected ascii, binary or binary_compressed";
+  return {};
+}
+
 }  // namespace
 
 void checkPcdFile(const std::string& path) {
   checkInputFile(path, "a PCD file");
+  if (const std::string err = pcdHeaderError(path); !err.empty())
+    throw std::runtime_error(path + ": cannot read it as a PCD file (" + err + ")");
   {
     // At most what the file can hold: its size, or for compressed data (LZF) a hundred times as much.
     std::error_code ec;

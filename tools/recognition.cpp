@@ -137,16 +137,9 @@ int classifyCloud(const tricam::cli::Args& args) {
     throw std::runtime_error(args.get("db") + ": a directory, not a database file");
   const Database db = Database::load(args.get("db"));
   const std::string path = args.get("classify");
-  tricam::cli::checkPcdFile(path);  // a file (PCL's reader does not return on a directory) whose data fits its header
-  // The header first: PCL's reader crashes on the data of a header without fields.
+  // The header first (a file whose data fits it): PCL's reader crashes on the data of a header without fields.
+  pcl::PCLPointCloud2 blob = tricam::cli::checkPcdFile(path);
   pcl::PCDReader reader;
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0, type = 0;
-  unsigned int data_idx = 0;
-  if (reader.readHeader(path, blob, origin, orientation, version, type, data_idx) < 0 || blob.fields.empty())
-    throw std::runtime_error(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
   auto has = [&](const char* name) {
     return std::any_of(blob.fields.begin(), blob.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
   };

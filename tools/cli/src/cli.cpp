@@ -368,19 +368,16 @@ std::string pcdHeaderError(const std::string& path) {
 
 }  // namespace
 
-void checkPcdFile(const std::string& path) {
+pcl::PCLPointCloud2 checkPcdFile(const std::string& path) {
   checkInputFile(path, "a PCD file");
   if (const std::string err = pcdHeaderError(path); !err.empty())
     throw std::runtime_error(path + ": cannot read it as a PCD file (" + err + ")");
-  {
-    // At most what the file can hold: its size, or for compressed data (LZF) a hundred times as much.
-    std::error_code ec;
-    const std::uint64_t file = std::filesystem::file_size(path, ec);
-    const std::uint64_t claimed = claimedPcdBytes(path);
-    if (claimed > 128 * file + (1u << 20))
-      throw std::runtime_error(path + ": the header claims " + std::to_string(claimed) +
-                               " bytes of point data, more than the file can hold");
-  }
+  std::error_code ec;
+  const std::uint64_t file = std::filesystem::file_size(path, ec);
+  // At most what the file can hold: its size, or for compressed data (LZF) a hundred times as much.
+  if (const std::uint64_t claimed = claimedPcdBytes(path); claimed > 128 * file + (1u << 20))
+    throw std::runtime_error(path + ": the header claims " + std::to_string(claimed) +
+                             " bytes of point data, more than the file can hold");
   pcl::PCLPointCloud2 header;
   pcl::PCDReader reader;
   Eigen::Vector4f origin;
@@ -401,8 +398,6 @@ void checkPcdFile(const std::string& path) {
   const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
   if (points == 0) throw std::runtime_error(path + ": the cloud is empty (0 points)");
   const std::uint64_t bytes = points * header.point_step;
-  std::error_code ec;
-  const std::uint64_t file = std::filesystem::file_size(path, ec);
   const std::uint64_t data = file > data_idx ? file - data_idx : 0;
   auto truncated = [&] {
     return std::runtime_error(path + ": the point data is truncated (the header gives " + std::to_string(points) +
@@ -420,6 +415,7 @@ void checkPcdFile(const std::string& path) {
                                " bytes) disagrees with the header (" + std::to_string(bytes) + " bytes)");
     if (sizes[0] > data - std::min<std::uint64_t>(data, sizeof(sizes))) throw truncated();
   }
+  return header;
 }
 
 void noPositional(const Args& args) {

@@ -145,13 +145,13 @@ namespace {
 
 /// A PCD input must be a readable file (PCL's reader does not return on a directory) whose header and data
 /// agree (cli::checkPcdFile).
-void checkPcdPath(const std::string& path) {
+pcl::PCLPointCloud2 checkPcdPath(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw InputError(path + ": a directory, neither a PCD file nor a recording (no index.csv)");
   if (!std::ifstream(path)) throw InputError(path + ": cannot open the file");
   try {
-    cli::checkPcdFile(path);
+    return cli::checkPcdFile(path);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
@@ -208,29 +208,9 @@ void fieldsForMode(const ModeSpec& mode, std::vector<std::string>& required, std
   }
 }
 
-namespace {
-
-/// Reads only the header; checks that it is a PCD with fields and at least one point.
-pcl::PCLPointCloud2 readHeaderOf(const std::string& path) {
-  pcl::PCLPointCloud2 header;
-  pcl::PCDReader reader;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0, type = 0;
-  unsigned int data_idx = 0;
-  checkPcdPath(path);
-  if (reader.readHeader(path, header, origin, orientation, version, type, data_idx) < 0 || header.fields.empty())
-    throw InputError(path + ": cannot read it as a PCD file (no valid header with FIELDS)");
-  if (static_cast<std::size_t>(header.width) * header.height == 0)
-    throw InputError(path + ": the cloud is empty (0 points)");
-  return header;
-}
-
-}  // namespace
-
 std::vector<std::string> readFieldNames(const std::string& path) {
   std::vector<std::string> names;
-  for (const auto& f : readHeaderOf(path).fields) names.push_back(f.name);
+  for (const auto& f : checkPcdPath(path).fields) names.push_back(f.name);
   return names;
 }
 

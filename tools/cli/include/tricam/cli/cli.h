@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <pcl/PCLPointCloud2.h>
+
 namespace cv {
 class Mat;
 }
@@ -88,8 +90,9 @@ void checkInputFile(const std::string& path, const std::string& what);
 /** \brief Checks a PCD file before PCL reads its data: an input file (checkInputFile), a header with fields and
  * at least one point, and point data that the header's size can come from — PCL's reader allocates what the
  * header claims (a damaged binary_compressed header can ask for gigabytes) before it looks at the data.
- * Throws std::runtime_error "path: ..." naming what is wrong. */
-void checkPcdFile(const std::string& path);
+ * Returns the header (fields, width, height; no data). Throws std::runtime_error "path: ..." naming what is
+ * wrong. */
+pcl::PCLPointCloud2 checkPcdFile(const std::string& path);
 
 /** \brief cv::imread(path, flags) for a tool's input image. The decoders' own messages (libpng, libjpeg write
  * to stderr) are discarded; a file that is missing or cannot be decoded throws std::runtime_error
